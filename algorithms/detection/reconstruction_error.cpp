@@ -1,0 +1,34 @@
+#include "algorithms/detection/reconstruction_error.hpp"
+
+#include <cmath>
+
+namespace erm::detection {
+
+base::Result<double> reconstruction_error(std::span<const std::uint8_t> input,
+                                          std::span<const float> reconstruction) noexcept {
+  if (input.size() != reconstruction.size()) return base::Status::size_mismatch;
+  if (input.empty()) return base::Status::empty;
+  double sum = 0.0;
+  for (std::size_t k = 0; k < input.size(); ++k) {
+    const double diff = static_cast<double>(input[k]) - 255.0 * static_cast<double>(reconstruction[k]);
+    sum += diff * diff;
+  }
+  const double error = sum / static_cast<double>(input.size());
+  if (!std::isfinite(error)) return base::Status::not_finite;
+  return error;
+}
+
+base::Result<double> reconstruction_error(std::span<const std::uint8_t> input,
+                                          std::span<const std::uint8_t> reconstruction) noexcept {
+  if (input.size() != reconstruction.size()) return base::Status::size_mismatch;
+  if (input.empty()) return base::Status::empty;
+  // Exact in integers: 12,288 * 255^2 fits easily in 64 bits.
+  std::uint64_t sum = 0;
+  for (std::size_t k = 0; k < input.size(); ++k) {
+    const int diff = int{input[k]} - int{reconstruction[k]};
+    sum += static_cast<std::uint64_t>(diff * diff);
+  }
+  return static_cast<double>(sum) / static_cast<double>(input.size());
+}
+
+}  // namespace erm::detection

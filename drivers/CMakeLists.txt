@@ -1,0 +1,1 @@
+# Port implementations (SocketCAN, loopback CAN, camera sources, clocks) arrive with later issues.

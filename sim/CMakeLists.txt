@@ -1,0 +1,1 @@
+# The vehicle simulator arrives with its issue.

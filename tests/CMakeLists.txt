@@ -1,0 +1,28 @@
+# The allocation counter: OBJECT libraries, so the replacement operator new/malloc are always
+# linked in (a static archive member would only be pulled in if referenced by name).
+add_library(erm_alloc_counter OBJECT support/alloc_counter.cpp)
+erm_target_defaults(erm_alloc_counter)
+
+# Test support: one Catch2 main, compiled once for all tests.
+add_library(erm_test_support OBJECT support/catch_main.cpp)
+erm_target_defaults(erm_test_support)
+target_link_libraries(erm_test_support PUBLIC Catch2::Catch2)
+
+# erm_unit_test(NAME SOURCES ... LIBS ... [LABELS ...]): a Catch2 executable in <build>/tests,
+# registered with CTest under label "unit" (plus any LABELS given).
+function(erm_unit_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  erm_target_defaults(${name})
+  target_link_libraries(${name} PRIVATE erm_test_support erm_alloc_counter ${T_LIBS})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS "unit;${T_LABELS}")
+endfunction()
+
+erm_unit_test(erm_test_base SOURCES unit/test_fixed_containers.cpp unit/test_alloc_counter.cpp LIBS erm_base)
+erm_unit_test(erm_test_hal SOURCES unit/test_action.cpp unit/test_can_frame.cpp LIBS erm_hal_types)
+erm_unit_test(erm_test_detection SOURCES unit/test_detection.cpp LIBS erm_detection Eigen3::Eigen)
+
+#add_subdirectory(bench)
+#add_subdirectory(cli)

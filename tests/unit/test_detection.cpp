@@ -1,0 +1,248 @@
+#include <catch2/catch.hpp>
+
+#include <Eigen/QR>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "algorithms/detection/emergency_detector.hpp"
+#include "algorithms/detection/quadratic_fit.hpp"
+#include "algorithms/detection/reconstruction_error.hpp"
+#include "tests/support/alloc_counter.hpp"
+
+using erm::base::RingBuffer;
+using erm::base::Status;
+using erm::detection::DetectorConfig;
+using erm::detection::EmergencyDetector;
+using erm::detection::QuadraticFit;
+
+namespace {
+
+// Fits through a fresh window holding `ys`.
+QuadraticFit fitted(const std::vector<double>& ys) {
+  RingBuffer<double, 64> window;
+  for (double y : ys) (void)window.push(y);
+  QuadraticFit fit(ys.size());
+  fit.fit(window);
+  return fit;
+}
+
+// Feeds a whole series, returns the last detection.
+erm::detection::Detection run(EmergencyDetector& d, const std::vector<double>& errors) {
+  erm::detection::Detection last;
+  for (double e : errors) {
+    const auto r = d.step(e);
+    REQUIRE(r.ok());
+    last = r.value();
+  }
+  return last;
+}
+
+std::vector<double> linear(double a, double b, int n) {  // a + b*i, i = 1..n
+  std::vector<double> ys;
+  for (int i = 1; i <= n; ++i) ys.push_back(a + b * i);
+  return ys;
+}
+
+}  // namespace
+
+TEST_CASE("quadratic fit recovers exact quadratics and extrapolates them exactly") {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> coef(-3.0, 3.0);
+  for (std::size_t n = 3; n <= EmergencyDetector::kMaxWindow; ++n) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const double b0 = 30.0 + 10.0 * coef(rng), b1 = coef(rng), b2 = 0.1 * coef(rng);
+      std::vector<double> ys;
+      for (std::size_t i = 1; i <= n; ++i) {
+        const double x = static_cast<double>(i);
+        ys.push_back(b0 + b1 * x + b2 * x * x);
+      }
+      const QuadraticFit fit = fitted(ys);
+      CAPTURE(n, b0, b1, b2);
+      REQUIRE(fit.b0() == Approx(b0).margin(1e-9));
+      REQUIRE(fit.b1() == Approx(b1).margin(1e-9));
+      REQUIRE(fit.b2() == Approx(b2).margin(1e-9));
+      const double ahead = static_cast<double>(n) + 7.0;
+      REQUIRE(fit.at(ahead) == Approx(b0 + b1 * ahead + b2 * ahead * ahead).margin(1e-9));
+    }
+  }
+}
+
+TEST_CASE("quadratic fit of noisy data equals a dense least-squares solve") {
+  // Independent reference: Householder QR on the Vandermonde matrix [1 i i^2].
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 3.0);
+  for (std::size_t n : {3u, 4u, 15u, 31u, 64u}) {
+    Eigen::MatrixXd v(n, 3);
+    Eigen::VectorXd y(n);
+    std::vector<double> ys;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = static_cast<double>(i + 1);
+      v(static_cast<Eigen::Index>(i), 0) = 1.0;
+      v(static_cast<Eigen::Index>(i), 1) = x;
+      v(static_cast<Eigen::Index>(i), 2) = x * x;
+      ys.push_back(25.0 + 0.3 * x + noise(rng));
+      y(static_cast<Eigen::Index>(i)) = ys.back();
+    }
+    const Eigen::Vector3d b = v.householderQr().solve(y);
+    const QuadraticFit fit = fitted(ys);
+    CAPTURE(n);
+    REQUIRE(fit.b0() == Approx(b(0)).margin(1e-9));
+    REQUIRE(fit.b1() == Approx(b(1)).margin(1e-9));
+    REQUIRE(fit.b2() == Approx(b(2)).margin(1e-9));
+  }
+}
+
+TEST_CASE("detector: a flat nominal error never fires; the margin is the gap to ULe") {
+  EmergencyDetector d;
+  REQUIRE(d.configure({15, 7, 3, 35.0}) == Status::ok);
+  const auto last = run(d, std::vector<double>(100, 30.0));
+  REQUIRE(last.ready);
+  REQUIRE_FALSE(last.fired);
+  REQUIRE(last.margin == Approx(-5.0).margin(1e-9));
+}
+
+TEST_CASE("detector: a linear ramp, worked by hand") {
+  // e_i = 30 + 0.25 i over the window i = 1..15. The fit is the line itself, so the
+  // extrapolated values at i = 20, 21, 22 (K = 7 ahead, q = 3) are 35, 35.25, 35.5.
+  const auto ramp = linear(30.0, 0.25, 15);
+  struct Case { std::size_t q; double ule; bool fires; double margin; };
+  const Case cases[] = {
+      {1, 35.1, true, 0.4},     // only 35.5 must exceed
+      {2, 35.1, true, 0.15},    // 35.25 and 35.5
+      {3, 35.1, false, -0.1},   // 35.0 does not exceed 35.1
+      {3, 34.9, true, 0.1},
+  };
+  for (const Case& c : cases) {
+    EmergencyDetector d;
+    REQUIRE(d.configure({15, 7, c.q, c.ule}) == Status::ok);
+    const auto last = run(d, ramp);
+    CAPTURE(c.q, c.ule);
+    REQUIRE(last.fired == c.fires);
+    REQUIRE(last.margin == Approx(c.margin).margin(1e-9));
+  }
+}
+
+TEST_CASE("detector: errors above ULe but falling fast do not fire") {
+  // 64 - 2i: 62 ... 34 in the window; extrapolated 24, 22, 20 at i = 20..22.
+  EmergencyDetector d;
+  REQUIRE(d.configure({15, 7, 3, 35.0}) == Status::ok);
+  const auto last = run(d, linear(64.0, -2.0, 15));
+  REQUIRE_FALSE(last.fired);
+  REQUIRE(last.margin == Approx(20.0 - 35.0).margin(1e-9));
+}
+
+TEST_CASE("detector: curvature fires before the threshold is crossed") {
+  // e_i = 30 + 0.05 (i - 1)^2: the newest value is 39.8, below ULe = 40, yet the parabola
+  // reaches 30 + 0.05 * 19^2 = 48.05 at i = 20, the lowest of the last three extrapolated values.
+  std::vector<double> ys;
+  for (int i = 1; i <= 15; ++i) ys.push_back(30.0 + 0.05 * (i - 1) * (i - 1));
+  EmergencyDetector d;
+  REQUIRE(d.configure({15, 7, 3, 40.0}) == Status::ok);
+  const auto last = run(d, ys);
+  REQUIRE(ys.back() < 40.0);
+  REQUIRE(last.fired);
+  REQUIRE(last.margin == Approx(48.05 - 40.0).margin(1e-9));
+}
+
+TEST_CASE("detector: the window slides, so old errors stop counting") {
+  EmergencyDetector d;
+  REQUIRE(d.configure({15, 7, 3, 35.0}) == Status::ok);
+  auto series = linear(30.0, 0.25, 15);              // fires (see the ramp case, ULe 34.9)
+  for (int i = 0; i < 15; ++i) series.push_back(30.0);  // then 15 flat ticks push it out
+  const auto last = run(d, series);
+  REQUIRE_FALSE(last.fired);
+  REQUIRE(last.margin == Approx(-5.0).margin(1e-9));
+}
+
+TEST_CASE("detector cannot fire before the window is full") {
+  EmergencyDetector d;
+  REQUIRE(d.configure({15, 7, 3, 35.0}) == Status::ok);
+  for (int i = 0; i < 14; ++i) {
+    const auto r = d.step(60000.0);
+    REQUIRE(r.ok());
+    REQUIRE_FALSE(r.value().ready);
+    REQUIRE_FALSE(r.value().fired);
+  }
+  const auto r = d.step(60000.0);
+  REQUIRE(r.value().ready);
+  REQUIRE(r.value().fired);
+  d.reset();
+  REQUIRE_FALSE(d.step(60000.0).value().ready);
+}
+
+TEST_CASE("detector refuses non-finite and impossible errors without storing them") {
+  EmergencyDetector d;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  (void)d.step(30.0);
+  REQUIRE(d.step(nan).status() == Status::not_finite);
+  REQUIRE(d.step(inf).status() == Status::not_finite);
+  REQUIRE(d.step(-inf).status() == Status::not_finite);
+  REQUIRE(d.step(-0.5).status() == Status::invalid_argument);
+  REQUIRE(d.step(65025.5).status() == Status::invalid_argument);
+  REQUIRE(d.window().size() == 1);
+  REQUIRE(d.step(65025.0).ok());
+}
+
+TEST_CASE("detector configuration is validated and a bad one changes nothing") {
+  EmergencyDetector d;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const DetectorConfig bad[] = {
+      {2, 7, 3, 35.0},    // M < 3: a quadratic needs three points
+      {65, 7, 3, 35.0},   // M above the compile-time capacity
+      {15, 2, 3, 35.0},   // q > K
+      {15, 7, 0, 35.0},   // q = 0
+      {15, 101, 3, 35.0}, // K above kMaxHorizon
+      {15, 7, 3, nan},    // ULe not finite
+  };
+  for (const auto& c : bad) {
+    CAPTURE(c.window_size, c.horizon_steps, c.confirm_steps, c.ule);
+    REQUIRE(d.configure(c) == Status::invalid_argument);
+  }
+  REQUIRE(d.config().window_size == 15);
+  REQUIRE(d.configure({3, 1, 1, 0.0}) == Status::ok);  // the smallest legal detector
+  REQUIRE(d.configure({64, 100, 100, 35.0}) == Status::ok);
+}
+
+TEST_CASE("detector steps allocate nothing") {
+  EmergencyDetector d;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> e(20.0, 50.0);
+  std::vector<double> errors(10000);
+  for (double& x : errors) x = e(rng);
+  volatile double sink = 0.0;  // keeps the steps from being optimised away
+  erm::test::AllocationScope scope;
+  for (double x : errors) sink = sink + d.step(x).value().margin;
+  REQUIRE(scope.allocations() == 0);
+}
+
+TEST_CASE("reconstruction error is the pixel MSE on the 0-255 scale") {
+  std::array<std::uint8_t, 12288> input{};
+  std::array<float, 12288> recon{};
+  std::array<std::uint8_t, 12288> recon8{};
+  input.fill(255);
+  REQUIRE(erm::detection::reconstruction_error(input, recon).value() == 65025.0);  // all-black guess
+
+  // Every fourth value off by 8 grey levels, the rest exact: e = 64 / 4 = 16.
+  for (std::size_t k = 0; k < input.size(); ++k) {
+    input[k] = static_cast<std::uint8_t>(k % 200);
+    recon8[k] = static_cast<std::uint8_t>(input[k] + (k % 4 == 0 ? 8 : 0));
+    recon[k] = static_cast<float>(recon8[k]) / 255.0f;
+  }
+  REQUIRE(erm::detection::reconstruction_error(input, recon8).value() == 16.0);
+  // float32 rounding of v/255 costs at most ~255 * 2^-24 per value.
+  REQUIRE(erm::detection::reconstruction_error(input, recon).value() == Approx(16.0).margin(1e-4));
+}
+
+TEST_CASE("reconstruction error refuses mismatched, empty and non-finite input") {
+  std::array<std::uint8_t, 4> in{1, 2, 3, 4};
+  std::array<float, 3> short_recon{};
+  std::array<float, 4> nan_recon{0.f, std::numeric_limits<float>::quiet_NaN(), 0.f, 0.f};
+  REQUIRE(erm::detection::reconstruction_error(in, short_recon).status() == Status::size_mismatch);
+  REQUIRE(erm::detection::reconstruction_error(std::span<const std::uint8_t>{},
+                                               std::span<const float>{}).status() == Status::empty);
+  REQUIRE(erm::detection::reconstruction_error(in, nan_recon).status() == Status::not_finite);
+}

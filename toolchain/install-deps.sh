@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs the Debian packages the build needs, and only those that are missing.
+# Idempotent and quiet when everything is present. As root it runs apt-get itself;
+# otherwise it prints the exact command to run and exits non-zero.
+set -euo pipefail
+
+# One package per line: what it gives us.
+packages=(
+  build-essential   # g++ 12, make
+  cmake             # >= 3.25 (bookworm ships 3.25.1)
+  ninja-build       # faster incremental builds than make on two cores
+  libeigen3-dev     # dense linear algebra (GP reference, VAE)
+  libnlopt-cxx-dev  # bounded optimisation (MLE fits, reference maximiser)
+  catch2            # Catch2 v2 test framework
+  libpng-dev        # PNG output of figures and camera frames
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+cmd="apt-get install -y --no-install-recommends ${missing[*]}"
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install-deps: missing packages: ${missing[*]}" >&2
+  echo "install-deps: run as root:  apt-get update && $cmd" >&2
+  exit 1
+fi
+
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+# Refresh the package lists only when they are absent or older than a day.
+if [ -z "$(find /var/lib/apt/lists -maxdepth 1 -name '*Packages*' -mtime -1 2>/dev/null | head -n 1)" ]; then
+  apt-get update -qq
+fi
+$cmd -qq >/dev/null
