@@ -1,0 +1,15 @@
+# ULe calibration: distributions of the nominal reconstruction errors, their maximum-likelihood
+# fits, and the rho one-sided limit. Host-side (allocates); the firmware only reads the number.
+add_library(erm_calibration STATIC
+  burr.cpp
+  distribution.cpp
+  empirical.cpp
+  format.cpp
+  lognormal.cpp
+  mle_fit.cpp
+  normal.cpp
+  params.cpp
+  threshold.cpp)
+erm_target_defaults(erm_calibration)
+# Debian's NLoptConfig.cmake exports only NLopt::nlopt; nlopt.hpp is a header-only wrapper over it.
+target_link_libraries(erm_calibration PRIVATE NLopt::nlopt)

@@ -1,0 +1,56 @@
+#include "algorithms/calibration/normal.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace erm::calibration {
+
+namespace {
+
+// Acklam's rational approximation of Phi^-1 for p <= 0.5 (relative error < 1.15e-9), refined by
+// one Halley step, which cubes that error down to the accuracy of erfc itself.
+double lower_half_quantile(double p) {
+  constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
+                          1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  constexpr double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                          6.680131188771972e+01, -1.328068155288572e+01};
+  constexpr double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                          -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  constexpr double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                          3.754408661907416e+00};
+  constexpr double p_low = 0.02425;
+
+  double x = 0.0;
+  if (p < p_low) {
+    const double q = std::sqrt(-2.0 * std::log(p));
+    x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+        ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+  } else {
+    const double q = p - 0.5;
+    const double r = q * q;
+    x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+        (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
+  }
+
+  // Below the smallest normal double the density underflows and the step would divide by zero;
+  // Acklam's 1e-9 is then already far finer than anything a sample can resolve.
+  if (p < std::numeric_limits<double>::min()) return x;
+  const double density = std::exp(-0.5 * x * x) / std::sqrt(2.0 * std::numbers::pi);
+  const double u = (normal_cdf(x) - p) / density;
+  return x - u / (1.0 + 0.5 * x * u);
+}
+
+}  // namespace
+
+double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
+
+double normal_quantile(double p) {
+  if (!(p >= 0.0 && p <= 1.0)) return std::numeric_limits<double>::quiet_NaN();
+  if (p == 0.0) return -std::numeric_limits<double>::infinity();
+  if (p == 1.0) return std::numeric_limits<double>::infinity();
+  // 1 - p is exact for p >= 0.5 (Sterbenz), so the upper half loses nothing by symmetry.
+  return p <= 0.5 ? lower_half_quantile(p) : -lower_half_quantile(1.0 - p);
+}
+
+}  // namespace erm::calibration
