@@ -22,7 +22,10 @@ endfunction()
 
 erm_unit_test(erm_test_base SOURCES unit/test_fixed_containers.cpp unit/test_alloc_counter.cpp LIBS erm_base)
 erm_unit_test(erm_test_hal SOURCES unit/test_action.cpp unit/test_can_frame.cpp LIBS erm_hal_types)
+erm_unit_test(erm_test_cli SOURCES unit/test_cli.cpp LIBS erm_cli)
 erm_unit_test(erm_test_detection SOURCES unit/test_detection.cpp LIBS erm_detection Eigen3::Eigen)
+erm_unit_test(erm_test_calibration SOURCES unit/test_calibration.cpp LIBS erm_calibration)
+erm_unit_test(erm_test_gp SOURCES unit/test_gp.cpp LIBS erm_gp erm_gp_fit Eigen3::Eigen NLopt::nlopt)
 
-#add_subdirectory(bench)
-#add_subdirectory(cli)
+add_subdirectory(bench)
+add_subdirectory(cli)

@@ -1,0 +1,129 @@
+#include "runtime/cli/args.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+namespace erm::cli {
+
+std::optional<double> parse_double(const std::string& text) {
+  double value = 0.0;
+  const char* first = text.data();
+  const char* last = first + text.size();
+  if (first != last && *first == '+') ++first;  // from_chars rejects a leading '+'
+  const auto [end, ec] = std::from_chars(first, last, value);
+  if (ec != std::errc{} || end != last || first == last || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+Args::Args(std::string program, std::string summary)
+    : program_(std::move(program)), summary_(std::move(summary)) {
+  flag("help", "show this help and exit");
+}
+
+Args& Args::option(const std::string& name, const std::string& metavar, const std::string& help,
+                   std::optional<std::string> fallback) {
+  order_.push_back(name);
+  specs_[name] = Spec{metavar, help, std::move(fallback), false};
+  return *this;
+}
+
+Args& Args::required(const std::string& name, const std::string& metavar, const std::string& help) {
+  option(name, metavar, help);
+  specs_[name].required = true;
+  return *this;
+}
+
+Args& Args::flag(const std::string& name, const std::string& help) {
+  order_.push_back(name);
+  specs_[name] = Spec{"", help, std::nullopt, false};
+  return *this;
+}
+
+bool Args::parse(int argc, const char* const* argv, int first) {
+  for (int i = first; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + arg + "' (see --help)");
+    std::string name = arg.substr(2);
+    std::optional<std::string> inline_value;
+    if (const auto eq = name.find('='); eq != std::string::npos) {
+      inline_value = name.substr(eq + 1);
+      name = name.substr(0, eq);
+    }
+    const auto it = specs_.find(name);
+    if (it == specs_.end()) throw UsageError("unknown option --" + name + " (see --help)");
+    if (it->second.metavar.empty()) {
+      if (inline_value) throw UsageError("--" + name + " takes no value");
+      values_[name] = "1";
+    } else if (inline_value) {
+      values_[name] = *inline_value;
+    } else {
+      if (i + 1 >= argc) throw UsageError("--" + name + " needs a value " + it->second.metavar);
+      values_[name] = argv[++i];
+    }
+  }
+  if (given("help")) {
+    std::cout << usage();
+    return false;
+  }
+  for (const auto& name : order_) {
+    if (specs_.at(name).required && !given(name)) throw UsageError("missing --" + name + " (see --help)");
+  }
+  return true;
+}
+
+const Args::Spec& Args::spec(const std::string& name) const {
+  const auto it = specs_.find(name);
+  if (it == specs_.end()) throw std::logic_error("option --" + name + " was never declared");
+  return it->second;
+}
+
+bool Args::given(const std::string& name) const {
+  (void)spec(name);
+  return values_.count(name) != 0;
+}
+
+bool Args::has(const std::string& name) const { return given(name) || spec(name).fallback.has_value(); }
+
+std::string Args::get(const std::string& name) const {
+  if (const auto it = values_.find(name); it != values_.end()) return it->second;
+  if (const auto& fallback = spec(name).fallback) return *fallback;
+  throw UsageError("missing --" + name);
+}
+
+double Args::get_double(const std::string& name) const {
+  const std::string text = get(name);
+  const auto value = parse_double(text);
+  if (!value) throw UsageError("--" + name + ": expected a number, got '" + text + "'");
+  return *value;
+}
+
+long Args::get_int(const std::string& name, long min, long max) const {
+  const std::string text = get(name);
+  long value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc{} || end != text.data() + text.size() || value < min || value > max) {
+    throw UsageError("--" + name + ": expected an integer in [" + std::to_string(min) + ", " +
+                     std::to_string(max) + "], got '" + text + "'");
+  }
+  return value;
+}
+
+std::string Args::usage() const {
+  std::ostringstream out;
+  out << "usage: " << program_ << " [options]\n\n" << summary_ << "\n\noptions:\n";
+  for (const auto& name : order_) {
+    const Spec& s = specs_.at(name);
+    std::string left = "  --" + name + (s.metavar.empty() ? "" : " " + s.metavar);
+    if (left.size() < 28) left.resize(28, ' ');
+    else left += "\n" + std::string(28, ' ');
+    out << left << s.help;
+    if (s.required) out << " (required)";
+    if (s.fallback) out << " (default " << *s.fallback << ")";
+    out << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace erm::cli

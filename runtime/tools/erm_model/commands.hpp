@@ -1,0 +1,11 @@
+#pragma once
+// erm-model: the host tool that prepares what the firmware loads. Each subcommand is one
+// function taking the arguments after its name; main() dispatches.
+
+namespace erm::tools {
+
+int calibrate_command(int argc, const char* const* argv);  // ULe from nominal errors
+int detect_command(int argc, const char* const* argv);     // replay the detector over an error log
+int sample_command(int argc, const char* const* argv);     // synthetic errors from a distribution
+
+}  // namespace erm::tools

@@ -1,0 +1,8 @@
+#pragma once
+// erm-bench subcommands: one function per benchmark, given the arguments after its name.
+
+namespace erm::bench {
+
+int detect_bench(int argc, const char* const* argv);
+
+}  // namespace erm::bench
