@@ -1,1 +1,3 @@
 add_subdirectory(detection)
+add_subdirectory(calibration)
+add_subdirectory(gp)

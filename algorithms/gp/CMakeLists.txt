@@ -1,0 +1,12 @@
+# Gaussian process of the BO responder (tick path: inline storage, no Eigen) and, separately,
+# its offline hyperparameter fit (Eigen + NLopt, may allocate).
+add_library(erm_gp STATIC gaussian_process.cpp kernels.cpp)
+erm_target_defaults(erm_gp)
+target_link_libraries(erm_gp PUBLIC erm_base)
+# The kernels take sqrt of squared distances, never negative, so errno is never set: without
+# the errno path sqrt is one instruction (measured: the 64-candidate scan 27 -> 17 us).
+target_compile_options(erm_gp PRIVATE -fno-math-errno)
+
+add_library(erm_gp_fit STATIC gp_hyperparameters.cpp)
+erm_target_defaults(erm_gp_fit)
+target_link_libraries(erm_gp_fit PUBLIC erm_gp PRIVATE Eigen3::Eigen NLopt::nlopt)
