@@ -55,7 +55,7 @@ bool Args::parse(int argc, const char* const* argv, int first) {
     if (it == specs_.end()) throw UsageError("unknown option --" + name + " (see --help)");
     if (it->second.metavar.empty()) {
       if (inline_value) throw UsageError("--" + name + " takes no value");
-      values_[name] = "1";
+      values_.insert_or_assign(name, std::string("1"));  // a flag has no value; "1" marks it given
     } else if (inline_value) {
       values_[name] = *inline_value;
     } else {
