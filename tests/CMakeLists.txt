@@ -3,10 +3,16 @@
 add_library(erm_alloc_counter OBJECT support/alloc_counter.cpp)
 erm_target_defaults(erm_alloc_counter)
 
-# Test support: one Catch2 main, compiled once for all tests.
+# Test support: one Catch2 main, compiled once for all tests (Catch2's code: not held to our
+# warning flags).
 add_library(erm_test_support OBJECT support/catch_main.cpp)
-erm_target_defaults(erm_test_support)
+target_include_directories(erm_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(erm_test_support PUBLIC Catch2::Catch2)
+
+# The independent reference for the acquisition maximiser (unit test and erm-bench bo).
+add_library(erm_acquisition_reference STATIC support/acquisition_reference.cpp)
+erm_target_defaults(erm_acquisition_reference)
+target_link_libraries(erm_acquisition_reference PUBLIC erm_bo PRIVATE NLopt::nlopt)
 
 # erm_unit_test(NAME SOURCES ... LIBS ... [LABELS ...]): a Catch2 executable in <build>/tests,
 # registered with CTest under label "unit" (plus any LABELS given).
@@ -26,6 +32,7 @@ erm_unit_test(erm_test_cli SOURCES unit/test_cli.cpp LIBS erm_cli)
 erm_unit_test(erm_test_detection SOURCES unit/test_detection.cpp LIBS erm_detection Eigen3::Eigen)
 erm_unit_test(erm_test_calibration SOURCES unit/test_calibration.cpp LIBS erm_calibration)
 erm_unit_test(erm_test_gp SOURCES unit/test_gp.cpp LIBS erm_gp erm_gp_fit Eigen3::Eigen NLopt::nlopt)
+erm_unit_test(erm_test_bo SOURCES unit/test_bo.cpp LIBS erm_bo erm_acquisition_reference)
 
 add_subdirectory(bench)
 add_subdirectory(cli)

@@ -16,6 +16,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "algorithms/gp/exp_nonpositive.hpp"
+
 namespace erm::gp {
 
 enum class KernelKind : std::uint8_t { matern52, matern32, squared_exponential };
@@ -46,15 +48,15 @@ struct RadialTerms {
 template <KernelKind Kind>
 inline RadialTerms radial_terms(double r2) noexcept {
   if constexpr (Kind == KernelKind::squared_exponential) {
-    const double e = std::exp(-0.5 * r2);
+    const double e = exp_nonpositive(-0.5 * r2);
     return {e, e};
   } else if constexpr (Kind == KernelKind::matern32) {
     const double s = std::sqrt(3.0) * clamped_scaled_distance(r2);
-    const double e = std::exp(-s);
+    const double e = exp_nonpositive(-s);
     return {(1.0 + s) * e, 3.0 * e};
   } else {
     const double s = std::sqrt(5.0) * clamped_scaled_distance(r2);
-    const double e = std::exp(-s);
+    const double e = exp_nonpositive(-s);
     return {(1.0 + s + s * s / 3.0) * e, (5.0 / 3.0) * (1.0 + s) * e};
   }
 }

@@ -833,3 +833,22 @@ TEST_CASE("MAP fit refuses bad data and options") {
   c.noise_variance = 0.0;
   REQUIRE(erm::gp::fit_hyperparameters<2>(data.x, data.y, c).status == Status::invalid_argument);
 }
+
+TEST_CASE("exp_nonpositive is within 2 ulp of std::exp on [-708, 0] and 0 below") {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> wide(-708.0, 0.0);
+  std::uniform_real_distribution<double> narrow(-1e-3, 0.0);
+  double worst_ulps = 0.0;
+  for (int i = 0; i < 200000; ++i) {
+    const double x = i % 2 == 0 ? wide(rng) : narrow(rng);
+    const double exact = std::exp(x);
+    const double ulp = std::nextafter(exact, 2.0 * exact + 1.0) - exact;
+    worst_ulps = std::max(worst_ulps, std::abs(erm::gp::exp_nonpositive(x) - exact) / ulp);
+  }
+  CAPTURE(worst_ulps);
+  REQUIRE(worst_ulps <= 2.0);
+  REQUIRE(erm::gp::exp_nonpositive(0.0) == 1.0);
+  REQUIRE(erm::gp::exp_nonpositive(-std::log(2.0)) == Approx(0.5).epsilon(1e-15));
+  REQUIRE(erm::gp::exp_nonpositive(-709.0) == 0.0);
+  REQUIRE(erm::gp::exp_nonpositive(-std::numeric_limits<double>::infinity()) == 0.0);
+}

@@ -19,5 +19,9 @@ function(erm_target_defaults target)
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
   target_compile_options(${target} PRIVATE
     -Wall -Wextra -Wpedantic -Wconversion -Wshadow
+    # Sanitizer instrumentation confuses GCC 12's flow analysis into false "may be used
+    # uninitialized" reports inside libstdc++ (std::function, <regex>); the sanitizers
+    # themselves check that property at run time.
+    $<$<BOOL:${ERM_SANITIZE}>:-Wno-maybe-uninitialized>
     $<$<BOOL:${ERM_WERROR}>:-Werror>)
 endfunction()

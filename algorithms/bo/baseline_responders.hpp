@@ -1,0 +1,32 @@
+#pragma once
+// The paper's baselines (METHOD.md section 7), behind the same interface as GP-UCB:
+// a uniformly random action at every step, and no action (the policy keeps driving).
+
+#include <cstdint>
+
+#include "algorithms/bo/responder.hpp"
+#include "algorithms/bo/split_mix.hpp"
+
+namespace erm::bo {
+
+class RandomResponder final : public Responder {
+ public:
+  explicit RandomResponder(std::uint64_t seed = 1) noexcept : seed_(seed), rng_(seed) {}
+  const char* name() const noexcept override { return "random"; }
+  // The sequence restarts from the seed at every response: a response is reproducible alone.
+  void begin(std::span<const double>) noexcept override { rng_ = SplitMix64(seed_); }
+  ResponseStep step(double error, hal::Action policy_action) noexcept override;
+
+ private:
+  std::uint64_t seed_;
+  SplitMix64 rng_;
+};
+
+class NoActionResponder final : public Responder {
+ public:
+  const char* name() const noexcept override { return "none"; }
+  void begin(std::span<const double>) noexcept override {}
+  ResponseStep step(double error, hal::Action policy_action) noexcept override;
+};
+
+}  // namespace erm::bo

@@ -1,0 +1,103 @@
+#pragma once
+// The paper's response generator (METHOD.md section 5): one step of Bayesian optimisation per
+// tick. At step i the GP holds the actions a_1 .. a_(i-1) of this response with the penalised
+// error-rates that followed them, e^_j = e_dot_j + q(i - j); the action a_i maximises
+// UCB(a) = -mu(a) + sqrt(beta(i - 1) sigma^2(a)) on [0, 1]^2.
+//
+// Tick path: everything inline, no heap, no exceptions; a step is O(n^2) for the GP plus the
+// maximiser's fixed budget.
+//
+// Bad input: a non-finite error gives status not_finite and the fallback action (full brake,
+// wheels straight). That tick's error is not stored, and the action applied before it gets no
+// rate (its outcome is unknown); the fallback action's rate is measured at the next finite
+// error against the last finite one.
+
+#include <cstdint>
+
+#include "algorithms/bo/acquisition_maximiser.hpp"
+#include "algorithms/bo/error_rate.hpp"
+#include "algorithms/bo/responder.hpp"
+#include "algorithms/bo/schedules.hpp"
+#include "algorithms/bo/split_mix.hpp"
+#include "algorithms/gp/gp_config.hpp"
+#include "hal/base/fixed_vector.hpp"
+
+namespace erm::bo {
+
+// The acquisition is flat before any data: what to do at the first step.
+enum class FirstAction : std::uint8_t {
+  policy,   // the policy's action at the trigger
+  neutral,  // [0.5, 0.5]: coast, wheels straight
+  random,   // uniform on [0, 1]^2 from `seed`
+};
+
+const char* to_string(FirstAction first_action) noexcept;
+
+// The response GP: METHOD.md's Matern 5/2, prior variance 0.01, noise 0.01, zero mean, and a
+// fixed length-scale of 0.1 in both action components. Provisional, from synthetic responses
+// (tests/unit/test_bo.cpp): with the paper's age penalty every old point is repelling, and
+// with 0.3 or 0.2 the responder failed to find a falling-error region of radius 0.2 in some
+// of 40 seeded bowls, with 0.1 in none. The closed-loop experiments (issue 7) settle it.
+gp::GpConfig<2> default_response_gp() noexcept;
+
+struct ResponderConfig {
+  std::size_t response_steps = kMaxResponseSteps;  // N
+  SmoothingConfig smoothing{};
+  AgePenalty age_penalty{};
+  ExplorationSchedule exploration{};
+  // Provisional default: neutral needs no policy and no seed, and neither speeds up nor
+  // steers into the obstacle; the closed-loop experiments (issue 7) settle it.
+  FirstAction first_action = FirstAction::neutral;
+  std::uint64_t seed = 1;
+  gp::GpConfig<2> gp = default_response_gp();
+  MaximiserConfig maximiser{};
+};
+
+// One line per field, so a bad configuration is reported by name; "" if valid.
+const char* validate(const ResponderConfig& config) noexcept;
+
+// What the last step did, for telemetry and benchmarks.
+struct ResponderTrace {
+  std::size_t step = 0;          // i of the last step (0 before the first)
+  std::size_t points = 0;        // GP points used for it
+  double beta = 0.0;
+  double last_rate = 0.0;        // e_dot of the previous action (0 if none yet)
+  double acquisition = 0.0;      // UCB at the chosen action (0 at a data-free step)
+};
+
+class GpUcbResponder final : public Responder {
+ public:
+  GpUcbResponder() noexcept;
+
+  // invalid_argument (nothing changed) unless validate(config) is "".
+  base::Status configure(const ResponderConfig& config) noexcept;
+  const ResponderConfig& config() const noexcept { return config_; }
+
+  const char* name() const noexcept override { return "bo"; }
+  void begin(std::span<const double> errors_before) noexcept override;
+  // Steps beyond N return capacity_exceeded and the policy's action: the response is over.
+  ResponseStep step(double error, hal::Action policy_action) noexcept override;
+
+  const ResponderTrace& trace() const noexcept { return trace_; }
+  const ResponseGp& gp() const noexcept { return gp_; }
+
+ private:
+  hal::Action first_action(hal::Action policy_action) noexcept;
+  base::Status record_rate() noexcept;
+
+  ResponderConfig config_{};
+  ErrorRateFilter filter_;
+  ResponseGp gp_;
+  AcquisitionMaximiser maximiser_;
+  SplitMix64 rng_{1};
+  base::FixedVector<double, kMaxResponseSteps> rates_;         // e_dot_j, j = 1 .. n
+  base::FixedVector<std::size_t, kMaxResponseSteps> rate_steps_;  // the step j each rate belongs to
+  base::FixedVector<double, kMaxResponseSteps> targets_;       // scratch: penalised rates
+  std::size_t step_ = 0;
+  bool pending_ = false;  // an action was applied and awaits its rate
+  hal::Action pending_action_{};
+  std::size_t pending_step_ = 0;  // the step j at which pending_action_ was applied
+  ResponderTrace trace_{};
+};
+
+}  // namespace erm::bo

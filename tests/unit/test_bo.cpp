@@ -1,0 +1,400 @@
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "algorithms/bo/acquisition_maximiser.hpp"
+#include "algorithms/bo/baseline_responders.hpp"
+#include "algorithms/bo/error_rate.hpp"
+#include "algorithms/bo/gp_ucb_responder.hpp"
+#include "algorithms/bo/schedules.hpp"
+#include "tests/support/acquisition_reference.hpp"
+#include "tests/support/alloc_counter.hpp"
+
+using namespace erm::bo;
+using erm::base::Status;
+
+namespace {
+
+const double kNan = std::numeric_limits<double>::quiet_NaN();
+
+// Feeds errors to a fresh filter and returns the rates it reports after the first.
+std::vector<double> rates_of(const SmoothingConfig& config, const std::vector<double>& errors) {
+  ErrorRateFilter filter;
+  REQUIRE(filter.configure(config) == Status::ok);
+  std::vector<double> rates;
+  for (double e : errors) {
+    REQUIRE(filter.push(e) == Status::ok);
+    if (filter.rate().ok()) rates.push_back(filter.rate().value());
+  }
+  return rates;
+}
+
+void require_close(const std::vector<double>& got, const std::vector<double>& want) {
+  REQUIRE(got.size() == want.size());
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    CAPTURE(k);
+    REQUIRE(got[k] == Approx(want[k]).margin(1e-12));
+  }
+}
+
+// A GP state as the responder builds it: n actions in the box, targets = a rate plus the age
+// penalty of the point's age (the newest is 1 step old).
+void random_response_state(ResponseGp& gp, std::mt19937_64& rng, std::size_t n) {
+  std::uniform_real_distribution<double> box(0.0, 1.0);
+  std::normal_distribution<double> rate(0.0, 2.0);
+  const AgePenalty penalty;
+  gp.clear();
+  for (std::size_t j = 0; j < n; ++j) {
+    REQUIRE(erm::base::usable(gp.add_point({box(rng), box(rng)}, rate(rng) + penalty(n - j))));
+  }
+}
+
+// A synthetic closed loop: the error changes by rate_of(action, step) after each action.
+template <class RateOf>
+std::vector<ActionPoint> closed_loop(Responder& responder, RateOf rate_of, double noise_sd = 0.0,
+                                     std::uint64_t seed = 1) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_sd > 0.0 ? noise_sd : 1.0);
+  const std::vector<double> before(14, 30.0);
+  responder.begin(before);
+  double e = 30.0;
+  std::vector<ActionPoint> actions;
+  for (std::size_t i = 1; i <= 30; ++i) {
+    const ResponseStep s = responder.step(e, {0.9, 0.5});
+    REQUIRE(s.status == Status::ok);
+    actions.push_back({s.action.a1, s.action.a2});
+    e += rate_of(actions.back(), i) + (noise_sd > 0.0 ? noise_sd * noise(rng) : 0.0);
+  }
+  return actions;
+}
+
+double distance(const ActionPoint& a, const ActionPoint& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
+
+}  // namespace
+
+TEST_CASE("exploration schedule beta(t), t = 0..6, by hand") {
+  // max(0, 0.07 - 0.0028 t^2): 0.07, 0.0672, 0.0588, 0.0448, 0.0252, then 0 from t = 5 on.
+  const ExplorationSchedule beta;
+  const double expected[] = {0.07, 0.0672, 0.0588, 0.0448, 0.0252, 0.0, 0.0};
+  for (std::size_t t = 0; t < 7; ++t) {
+    CAPTURE(t);
+    REQUIRE(beta(t) == Approx(expected[t]).margin(1e-15));
+  }
+  REQUIRE(beta(29) == 0.0);
+  ExplorationSchedule floored;
+  floored.beta_k = 0.01;
+  REQUIRE(floored(10) == 0.01);
+  REQUIRE(validate(ExplorationSchedule{0.07, 0.0028, -0.1, nullptr}) == Status::invalid_argument);
+}
+
+TEST_CASE("age penalty q(tau) = 6.15 ln tau + 0.1, tau = 1..30, by hand") {
+  // Computed independently (Python, math.log) to 15 significant digits.
+  const double expected[30] = {
+      0.1,              4.36285516044366, 6.85646557530888, 8.62571032088733, 9.99804316146972,
+      11.1193207357525, 12.0673474166902, 12.888565481331,  13.6129311506178, 14.2608983219134,
+      14.84705592771,   15.3821758961962, 15.8744385483885, 16.3302025771338, 16.7545087367786,
+      17.1514206417747, 17.5242620659457, 17.8757863110614, 18.2082997218736, 18.523753482357,
+      18.8238129919991, 19.1099110881536, 19.3832894279643, 19.6450310566399, 19.8960863229394,
+      20.1372937088321, 20.3693967259266, 20.5930577375775, 20.8088693544168, 21.0173638972223};
+  const AgePenalty q;
+  for (std::size_t tau = 1; tau <= 30; ++tau) {
+    CAPTURE(tau);
+    REQUIRE(q(tau) == Approx(expected[tau - 1]).epsilon(1e-13));
+  }
+  AgePenalty custom;
+  custom.custom = [](std::size_t tau) noexcept { return static_cast<double>(tau); };
+  REQUIRE(custom(7) == 7.0);
+}
+
+TEST_CASE("error-rate from a known error series, for every filter, by hand") {
+  const std::vector<double> e{30, 31, 33, 36, 40};
+  // none: first differences.
+  require_close(rates_of({Smoothing::none, 1, 0.5}, e), {1, 2, 3, 4});
+  // moving average of 3 (of what there is at first): 30, 30.5, 31.333.., 33.333.., 36.333..
+  require_close(rates_of({Smoothing::moving_average, 3, 0.5}, e), {0.5, 0.5 + 1.0 / 3.0, 2.0, 3.0});
+  // exponential, alpha 0.5: 30, 30.5, 31.75, 33.875, 36.9375
+  require_close(rates_of({Smoothing::exponential, 3, 0.5}, e), {0.5, 1.25, 2.125, 3.0625});
+  // Savitzky-Golay, window 3: a moving average until 3 errors exist (30, 30.5), then the
+  // quadratic through the last 3 points, which passes through them exactly: 33, 36, 40.
+  require_close(rates_of({Smoothing::savitzky_golay, 3, 0.5}, e), {0.5, 2.5, 3.0, 4.0});
+  // Savitzky-Golay smooths: window 5 on a line plus alternating noise recovers the slope 2.
+  std::vector<double> noisy;
+  for (int t = 0; t < 12; ++t) noisy.push_back(30.0 + 2.0 * t + (t % 2 == 0 ? 0.5 : -0.5));
+  const auto sg = rates_of({Smoothing::savitzky_golay, 5, 0.5}, noisy);
+  REQUIRE(std::abs(sg.back() - 2.0) < std::abs((noisy[11] - noisy[10]) - 2.0));
+}
+
+TEST_CASE("error-rate filter refuses non-finite errors and bad configurations") {
+  ErrorRateFilter f;
+  REQUIRE(f.rate().status() == Status::not_ready);
+  REQUIRE(f.push(kNan) == Status::not_finite);
+  REQUIRE(f.count() == 0);
+  REQUIRE(f.configure({Smoothing::moving_average, 0, 0.5}) == Status::invalid_argument);
+  REQUIRE(f.configure({Smoothing::savitzky_golay, 2, 0.5}) == Status::invalid_argument);
+  REQUIRE(f.configure({Smoothing::exponential, 3, 0.0}) == Status::invalid_argument);
+  REQUIRE(f.configure({Smoothing::exponential, 3, 1.5}) == Status::invalid_argument);
+  REQUIRE(f.configure({Smoothing::moving_average, 33, 0.5}) == Status::invalid_argument);
+}
+
+TEST_CASE("responder: GP data are the applied actions with their penalised rates") {
+  // Smoothing off, so the rates are plain differences: after actions a_1, a_2, a_3 with
+  // errors 30 -> 32 -> 31 -> 35, at step 4 the GP holds (a_1, 2 + q(3)), (a_2, -1 + q(2)),
+  // (a_3, 4 + q(1)).
+  ResponderConfig config;
+  config.smoothing = {Smoothing::none, 1, 0.5};
+  GpUcbResponder r;
+  REQUIRE(r.configure(config) == Status::ok);
+  const std::vector<double> before{29.0, 30.0};
+  r.begin(before);
+  const double errors[] = {30.0, 32.0, 31.0, 35.0};
+  std::vector<erm::hal::Action> applied;
+  for (double e : errors) applied.push_back(r.step(e, {0.5, 0.5}).action);
+  const AgePenalty q;
+  REQUIRE(r.gp().size() == 3);
+  const double rates[] = {2.0, -1.0, 4.0};
+  for (std::size_t j = 0; j < 3; ++j) {
+    CAPTURE(j);
+    REQUIRE(r.gp().point(j)[0] == applied[j].a1);
+    REQUIRE(r.gp().point(j)[1] == applied[j].a2);
+    REQUIRE(r.gp().target(j) == Approx(rates[j] + q(3 - j)).margin(1e-12));
+  }
+  REQUIRE(r.trace().step == 4);
+  REQUIRE(r.trace().points == 3);
+  REQUIRE(r.trace().beta == Approx(0.0448));  // t = i - 1 = 3
+}
+
+TEST_CASE("responder: the first action follows the configured policy") {
+  ResponderConfig config;
+  GpUcbResponder r;
+  const std::vector<double> before(14, 30.0);
+
+  config.first_action = FirstAction::neutral;
+  REQUIRE(r.configure(config) == Status::ok);
+  r.begin(before);
+  auto s = r.step(30.0, {0.9, 0.2});
+  REQUIRE(s.action.a1 == 0.5);
+  REQUIRE(s.action.a2 == 0.5);
+
+  config.first_action = FirstAction::policy;
+  REQUIRE(r.configure(config) == Status::ok);
+  r.begin(before);
+  s = r.step(30.0, {0.9, 0.2});
+  REQUIRE(s.action.a1 == 0.9);
+  REQUIRE(s.action.a2 == 0.2);
+
+  config.first_action = FirstAction::random;
+  config.seed = 42;
+  REQUIRE(r.configure(config) == Status::ok);
+  r.begin(before);
+  const auto first = r.step(30.0, {0.9, 0.2}).action;
+  r.begin(before);
+  const auto again = r.step(30.0, {0.9, 0.2}).action;
+  REQUIRE(first.a1 == again.a1);  // reproducible per response
+  REQUIRE(first.a2 == again.a2);
+  config.seed = 43;
+  REQUIRE(r.configure(config) == Status::ok);
+  r.begin(before);
+  REQUIRE(r.step(30.0, {0.9, 0.2}).action.a1 != first.a1);
+}
+
+TEST_CASE("responder: a NaN error gives the fallback action and the response goes on") {
+  GpUcbResponder r;
+  const std::vector<double> before(14, 30.0);
+  r.begin(before);
+  REQUIRE(r.step(30.0, {0.5, 0.5}).status == Status::ok);
+  const auto bad = r.step(kNan, {0.5, 0.5});
+  REQUIRE(bad.status == Status::not_finite);
+  REQUIRE(bad.action.a1 == erm::hal::kSafeAction.a1);
+  REQUIRE(bad.action.a2 == erm::hal::kSafeAction.a2);
+  // The action before the NaN tick lost its rate; the fallback's is recorded at the next tick.
+  const auto next = r.step(31.0, {0.5, 0.5});
+  REQUIRE(next.status == Status::ok);
+  REQUIRE(r.gp().size() == 1);
+  REQUIRE(r.gp().point(0)[0] == erm::hal::kSafeAction.a1);
+  for (int i = 0; i < 27; ++i) REQUIRE(r.step(31.0, {0.5, 0.5}).status == Status::ok);
+  // Step 31 of a 30-step response: over, the policy's action passes.
+  const auto over = r.step(31.0, {0.7, 0.1});
+  REQUIRE(over.status == Status::capacity_exceeded);
+  REQUIRE(over.action.a1 == 0.7);
+}
+
+TEST_CASE("responder: actions always lie in the box, and configuration is validated") {
+  GpUcbResponder r;
+  const auto actions = closed_loop(r, [](const ActionPoint& a, std::size_t) { return 50.0 * (a[0] - 0.5); });
+  for (const auto& a : actions) {
+    REQUIRE(a[0] >= 0.0);
+    REQUIRE(a[0] <= 1.0);
+    REQUIRE(a[1] >= 0.0);
+    REQUIRE(a[1] <= 1.0);
+  }
+  ResponderConfig bad;
+  bad.response_steps = 31;
+  REQUIRE(std::string(validate(bad)) == "response_steps must be in [1, 30]");
+  REQUIRE(r.configure(bad) == Status::invalid_argument);
+  bad = {};
+  bad.gp.kernel.length_scales[1] = -1.0;
+  REQUIRE(std::string(validate(bad)).rfind("gp:", 0) == 0);
+  bad = {};
+  bad.maximiser.grid_points_per_axis = 1;
+  REQUIRE(std::string(validate(bad)).rfind("maximiser:", 0) == 0);
+  bad = {};
+  bad.smoothing.window = 0;
+  REQUIRE(std::string(validate(bad)).rfind("smoothing:", 0) == 0);
+  REQUIRE(std::string(validate(ResponderConfig{})).empty());
+}
+
+TEST_CASE("responder: identical inputs give bit-identical actions") {
+  GpUcbResponder a, b;
+  auto rate = [](const ActionPoint& x, std::size_t) { return 3.0 * (x[0] - 0.3) * (x[0] - 0.3) - 0.5 + x[1]; };
+  const auto first = closed_loop(a, rate, 0.3, 9);
+  const auto second = closed_loop(b, rate, 0.3, 9);
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    REQUIRE(first[i][0] == second[i][0]);
+    REQUIRE(first[i][1] == second[i][1]);
+  }
+}
+
+TEST_CASE("responder steps allocate nothing over whole responses") {
+  GpUcbResponder r;
+  std::vector<double> before(14, 30.0);
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<double> errors(30 * 5);
+  for (double& e : errors) e = 30.0 + noise(rng);
+  {
+    erm::test::AllocationScope positive_control;
+    std::vector<double> copy = before;
+    REQUIRE(positive_control.allocations() >= 1);
+  }
+  erm::test::AllocationScope scope;
+  std::size_t k = 0;
+  for (int response = 0; response < 5; ++response) {
+    r.begin(before);
+    for (int i = 0; i < 30; ++i) (void)r.step(errors[k++], {0.5, 0.5});
+  }
+  REQUIRE(scope.allocations() == 0);
+}
+
+TEST_CASE("acquisition maximiser finds the global maximum of random GP states") {
+  // Against the best of a 201 x 201 grid polished by NLopt multi-start (tests/support). A miss:
+  // the maximiser's value below the reference by more than 1e-6 of the acquisition's range.
+#if defined(__SANITIZE_ADDRESS__)
+  constexpr int kStates = 200;  // the sanitizer build is ~20x slower; the release run does 1,200
+#else
+  constexpr int kStates = 1200;
+#endif
+  ResponseGp gp;
+  AcquisitionMaximiser maximiser;
+  const ExplorationSchedule schedule;
+  std::mt19937_64 rng(2024);
+  std::uniform_int_distribution<std::size_t> points(1, 29);
+  std::uniform_real_distribution<double> beta_range(0.0, 0.07);
+  int misses = 0;
+  double worst_shortfall = 0.0;
+  for (int k = 0; k < kStates; ++k) {
+    const std::size_t n = points(rng);
+    random_response_state(gp, rng, n);
+    // Two thirds with beta from the schedule at this step (t = n), one third with an
+    // exploring beta at any n, the harder case for the scan.
+    const double beta = k % 3 == 2 ? beta_range(rng) : schedule(n);
+    UcbAcquisition acquisition(gp, beta);
+    const AcquisitionMaximum ours = maximiser.maximise(acquisition);
+    const erm::test::ReferenceMaximum ref = erm::test::reference_maximum(gp, beta);
+    // The value the maximiser reports is the acquisition at the point it returns.
+    REQUIRE(ours.value == Approx(erm::test::reference_ucb(gp, beta, ours.at)).margin(1e-12));
+    const double shortfall = (ref.value - ours.value) / std::max(ref.range, 1e-300);
+    worst_shortfall = std::max(worst_shortfall, shortfall);
+    if (shortfall > 1e-6) ++misses;
+  }
+  CAPTURE(worst_shortfall);
+  REQUIRE(misses == 0);
+}
+
+// The paper's responder is not a converging optimiser: the age penalty makes every old point
+// look worse, so it keeps moving. What it must do is find the actions under which the error
+// falls, and keep returning there. The synthetic objective: the error falls only within
+// radius 0.3 of an optimum a*, e_dot(a) = |a - a*|^2 / 0.3^2 - 1, with noise sd 0.05.
+TEST_CASE("responder finds where a bowl-shaped error-rate falls") {
+  // 40 seeds, a* uniform in [0.1, 0.9]^2 but outside the disc around the neutral first action.
+  // Measured when written: first step inside the disc 2..12 (median 7), steps inside 4..9.
+  // Required: inside by step 20 and at least 2 steps inside, in every seed.
+  constexpr double kRadius = 0.3;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0.1, 0.9);
+    ActionPoint optimum;
+    do optimum = {u(rng), u(rng)};
+    while (distance(optimum, {0.5, 0.5}) < kRadius);
+    auto bowl = [&](const ActionPoint& a, std::size_t) {
+      return distance(a, optimum) * distance(a, optimum) / (kRadius * kRadius) - 1.0;
+    };
+    GpUcbResponder r;
+    const auto actions = closed_loop(r, bowl, 0.05, seed);
+    std::size_t first_inside = 99, inside = 0;
+    for (std::size_t i = 0; i < actions.size(); ++i) {
+      if (distance(actions[i], optimum) < kRadius) {
+        first_inside = std::min(first_inside, i + 1);
+        ++inside;
+      }
+    }
+    CAPTURE(seed, first_inside, inside);
+    REQUIRE(first_inside <= 20);
+    REQUIRE(inside >= 2);
+  }
+}
+
+TEST_CASE("responder follows a drifting optimum") {
+  // a*(i) moves from (0.1, 0.9) to (0.9, 0.1) over the 30 steps, across the first action.
+  // Measured when written: 6 steps inside the moving disc in every seed. Required: at least 3.
+  constexpr double kRadius = 0.3;
+  auto optimum = [](std::size_t i) {
+    const double t = static_cast<double>(i - 1) / 29.0;
+    return ActionPoint{0.1 + 0.8 * t, 0.9 - 0.8 * t};
+  };
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    auto drifting = [&](const ActionPoint& a, std::size_t i) {
+      const double d = distance(a, optimum(i));
+      return d * d / (kRadius * kRadius) - 1.0;
+    };
+    GpUcbResponder r;
+    const auto actions = closed_loop(r, drifting, 0.05, seed);
+    std::size_t inside = 0;
+    for (std::size_t i = 0; i < actions.size(); ++i) inside += distance(actions[i], optimum(i + 1)) < kRadius ? 1 : 0;
+    CAPTURE(seed, inside);
+    REQUIRE(inside >= 3);
+  }
+}
+
+TEST_CASE("baselines: random is uniform and seeded; no-action passes the policy through") {
+  RandomResponder random(7);
+  random.begin({});
+  double sum1 = 0.0, sum2 = 0.0;
+  std::vector<erm::hal::Action> first;
+  for (int i = 0; i < 4000; ++i) {
+    const auto s = random.step(30.0, {0.5, 0.5});
+    REQUIRE(s.action.a1 >= 0.0);
+    REQUIRE(s.action.a1 < 1.0);
+    REQUIRE(s.action.a2 >= 0.0);
+    REQUIRE(s.action.a2 < 1.0);
+    sum1 += s.action.a1;
+    sum2 += s.action.a2;
+    if (i < 3) first.push_back(s.action);
+  }
+  // Mean of 4000 uniforms: standard error 0.0046; 5 of them is 0.023.
+  REQUIRE(sum1 / 4000 == Approx(0.5).margin(0.023));
+  REQUIRE(sum2 / 4000 == Approx(0.5).margin(0.023));
+  random.begin({});
+  REQUIRE(random.step(30.0, {}).action.a1 == first[0].a1);  // restarts from the seed
+
+  NoActionResponder none;
+  none.begin({});
+  const auto s = none.step(30.0, {0.8, 0.3});
+  REQUIRE(s.action.a1 == 0.8);
+  REQUIRE(s.action.a2 == 0.3);
+  REQUIRE(none.step(kNan, {1.4, 0.3}).status == Status::not_finite);
+  REQUIRE(none.step(30.0, {1.4, 0.3}).action.a1 == 1.0);  // clamped
+}
