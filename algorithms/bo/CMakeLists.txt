@@ -5,3 +5,5 @@ add_library(erm_bo STATIC
   gp_ucb_responder.cpp baseline_responders.cpp)
 erm_target_defaults(erm_bo)
 target_link_libraries(erm_bo PUBLIC erm_gp erm_detection erm_hal_types)
+# As in erm_gp: the candidate loops vectorise only without trapping-math semantics.
+target_compile_options(erm_bo PRIVATE -fno-math-errno -fno-trapping-math)

@@ -22,6 +22,7 @@ class UcbAcquisition {
   UcbAcquisition(ResponseGp& gp, double beta) noexcept;
 
   double beta() const noexcept { return beta_; }
+  const ResponseGp& gp() const noexcept { return gp_; }
 
   // UCB at many candidates; spans of equal length.
   base::Status evaluate(std::span<const ActionPoint> candidates, std::span<double> value) noexcept;

@@ -57,6 +57,7 @@ base::Status AcquisitionMaximiser::configure(const MaximiserConfig& c) noexcept 
   const std::size_t g = c.grid_points_per_axis;
   config_ = c;
   candidate_count_ = g * g;
+  cached_count_ = 0;
   for (std::size_t i = 0; i < g; ++i) {
     for (std::size_t j = 0; j < g; ++j) {
       candidates_[i * g + j] = {static_cast<double>(i) / static_cast<double>(g - 1),
@@ -66,10 +67,61 @@ base::Status AcquisitionMaximiser::configure(const MaximiserConfig& c) noexcept 
   return base::Status::ok;
 }
 
-AcquisitionMaximum AcquisitionMaximiser::maximise(UcbAcquisition& acquisition) noexcept {
-  const std::span<const ActionPoint> candidates(candidates_.data(), candidate_count_);
+namespace {
+bool same_kernel(const gp::KernelParameters<2>& a, const gp::KernelParameters<2>& b) noexcept {
+  return a.kind == b.kind && a.signal_variance == b.signal_variance && a.length_scales == b.length_scales;
+}
+}  // namespace
+
+// Keeps the cached columns of points that are unchanged (same position, same kernel) and
+// computes the rest: one column per step in a response.
+void AcquisitionMaximiser::update_kernel_cache(const ResponseGp& gp) noexcept {
+  const auto& kernel = gp.config().kernel;
+  if (!same_kernel(kernel, cached_kernel_)) cached_count_ = 0;
+  cached_kernel_ = kernel;
+  std::size_t valid = 0;
+  while (valid < cached_count_ && valid < gp.size() && cached_points_[valid] == gp.point(valid)) ++valid;
+  const double w0 = 1.0 / (kernel.length_scales[0] * kernel.length_scales[0]);
+  const double w1 = 1.0 / (kernel.length_scales[1] * kernel.length_scales[1]);
+  for (std::size_t j = valid; j < gp.size(); ++j) {
+    const ActionPoint x = gp.point(j);
+    double* column = &kernel_cache_[j * kMaxCandidates];
+    for (std::size_t c = 0; c < candidate_count_; ++c) {
+      const double u0 = candidates_[c][0] - x[0];
+      const double u1 = candidates_[c][1] - x[1];
+      column[c] = u0 * u0 * w0 + u1 * u1 * w1;
+    }
+    gp::visit_kernel(kernel.kind, [&](auto kind) {
+      for (std::size_t c = 0; c < candidate_count_; ++c) {
+        column[c] = kernel.signal_variance * gp::correlation<decltype(kind)::value>(column[c]);
+      }
+    });
+    cached_points_[j] = x;
+  }
+  cached_count_ = gp.size();
+}
+
+void AcquisitionMaximiser::scan(UcbAcquisition& acquisition) noexcept {
   const std::span<double> values(values_.data(), candidate_count_);
-  (void)acquisition.evaluate(candidates, values);
+  if (acquisition.beta() > 0.0) {
+    (void)acquisition.evaluate(std::span<const ActionPoint>(candidates_.data(), candidate_count_), values);
+    return;
+  }
+  // UCB = -mu = -(m + sum_j alpha_j k(c, x_j)).
+  const ResponseGp& gp = acquisition.gp();
+  update_kernel_cache(gp);
+  const auto alpha = gp.weights();
+  std::fill(values.begin(), values.end(), -gp.config().prior_mean);
+  for (std::size_t j = 0; j < alpha.size(); ++j) {
+    const double a = alpha[j];
+    const double* column = &kernel_cache_[j * kMaxCandidates];
+    for (std::size_t c = 0; c < candidate_count_; ++c) values[c] -= a * column[c];
+  }
+}
+
+AcquisitionMaximum AcquisitionMaximiser::maximise(UcbAcquisition& acquisition) noexcept {
+  scan(acquisition);
+  const std::span<const double> values(values_.data(), candidate_count_);
 
   // The R best candidates, in rank order; strict > keeps the lower index on ties.
   std::array<std::size_t, kMaxStarts> starts{};

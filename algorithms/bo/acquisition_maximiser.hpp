@@ -1,8 +1,11 @@
 #pragma once
 // Maximises the acquisition over the action box [0, 1]^2: deterministic, allocation-free and
 // bounded in time.
-//   1. scan: a fixed grid of G x G candidates (corners and edges included), evaluated in one
-//      batch (vectorised in the GP);
+//   1. scan: a fixed grid of G x G candidates (corners and edges included). A response adds
+//      one GP point per step and never moves one, so the kernel values k(candidate, x_j) are
+//      cached per point: each step computes one new column, and with beta = 0 the scan is
+//      then the product of that cache with the GP's weights. With beta > 0 (the first five
+//      steps, few points) the GP's batch posterior is used;
 //   2. refine: from the best R candidates, projected quasi-Newton (BFGS on the free
 //      coordinates, active bounds fixed; projected backtracking line search) with analytic
 //      gradients, at most I iterations each;
@@ -17,9 +20,11 @@
 
 namespace erm::bo {
 
+// Defaults from the reference check (erm-bench bo, closed-loop states at length-scale 0.1):
+// G = 13 with R = 3 missed the global maximum in 4 of 1,160 steps, G = 16 with R = 6 in none.
 struct MaximiserConfig {
-  std::size_t grid_points_per_axis = 13;  // G: spacing 1/12 ~ 0.083, a quarter length-scale
-  std::size_t refine_starts = 3;          // R
+  std::size_t grid_points_per_axis = 16;  // G: spacing 1/15 ~ 0.067, two thirds of a length-scale
+  std::size_t refine_starts = 6;          // R
   std::size_t max_iterations = 30;        // I, per start
 };
 
@@ -29,12 +34,12 @@ struct AcquisitionMaximum {
   std::size_t evaluations = 0;  // gradient evaluations in the refinement (for benchmarks)
 };
 
-// invalid_argument unless 2 <= G <= 32, 1 <= R <= min(8, G^2), I <= 100.
+// invalid_argument unless 2 <= G <= 24, 1 <= R <= min(8, G^2), I <= 100.
 base::Status validate(const MaximiserConfig& config) noexcept;
 
 class AcquisitionMaximiser {
  public:
-  static constexpr std::size_t kMaxGridPointsPerAxis = 32;
+  static constexpr std::size_t kMaxGridPointsPerAxis = 24;
   static constexpr std::size_t kMaxStarts = 8;
   static constexpr std::size_t kMaxIterations = 100;
   static constexpr std::size_t kMaxLineSearchHalvings = 20;
@@ -49,12 +54,21 @@ class AcquisitionMaximiser {
 
  private:
   AcquisitionMaximum refine(const UcbAcquisition& acquisition, ActionPoint start) const noexcept;
+  void scan(UcbAcquisition& acquisition) noexcept;
+  void update_kernel_cache(const ResponseGp& gp) noexcept;
 
   static constexpr std::size_t kMaxCandidates = kMaxGridPointsPerAxis * kMaxGridPointsPerAxis;
   MaximiserConfig config_{};
   std::size_t candidate_count_ = 0;
   std::array<ActionPoint, kMaxCandidates> candidates_{};
   std::array<double, kMaxCandidates> values_{};
+
+  // kernel_cache_[j * kMaxCandidates + c] = k(candidate c, x_j) for the first cached_count_
+  // points, valid while the GP's points and kernel are those cached.
+  std::array<double, kMaxResponseSteps * kMaxCandidates> kernel_cache_{};
+  std::array<ActionPoint, kMaxResponseSteps> cached_points_{};
+  std::size_t cached_count_ = 0;
+  gp::KernelParameters<2> cached_kernel_{};
 };
 
 }  // namespace erm::bo

@@ -5,7 +5,9 @@ erm_target_defaults(erm_gp)
 target_link_libraries(erm_gp PUBLIC erm_base)
 # The kernels take sqrt of squared distances, never negative, so errno is never set: without
 # the errno path sqrt is one instruction (measured: the 64-candidate scan 27 -> 17 us).
-target_compile_options(erm_gp PRIVATE -fno-math-errno)
+# Nothing here reads floating-point exception flags; without -fno-trapping-math GCC keeps the
+# compare-and-select of the kernels as branches and will not vectorise the candidate loops.
+target_compile_options(erm_gp PRIVATE -fno-math-errno -fno-trapping-math)
 
 add_library(erm_gp_fit STATIC gp_hyperparameters.cpp)
 erm_target_defaults(erm_gp_fit)

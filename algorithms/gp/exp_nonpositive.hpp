@@ -8,7 +8,6 @@
 // Accuracy: within 2 ulp of the exact value (tested against std::exp). Below -708 the result
 // would be subnormal; it is returned as 0, which the kernels treat as "no correlation".
 
-#include <algorithm>
 #include <bit>
 #include <cstdint>
 
@@ -21,7 +20,9 @@ inline double exp_nonpositive(double x) noexcept {
   constexpr double kLn2Low = 1.90821492927058770002e-10;
   constexpr double kRoundShift = 0x1.8p52;                 // adding 1.5 * 2^52 rounds to an integer
 
-  const double clamped = std::clamp(x, kLowest, 0.0);
+  // Plain selects, not std::clamp: GCC if-converts these into vector min/blend instructions,
+  // while the reference-returning std::clamp leaves control flow that blocks vectorisation.
+  const double clamped = x < kLowest ? kLowest : (x > 0.0 ? 0.0 : x);
   const double shifted = clamped * kLog2e + kRoundShift;
   const double n = shifted - kRoundShift;
   const double r = (clamped - n * kLn2High) - n * kLn2Low;

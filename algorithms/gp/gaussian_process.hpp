@@ -120,6 +120,10 @@ class GaussianProcess {
   // log p(y | X) of the held data under the current model (jitter included): O(n).
   double log_marginal_likelihood() const noexcept;
 
+  // alpha = (K + diag(sn2 + delta))^-1 (y - m), one weight per point: mu(x) = m + sum_j alpha_j
+  // k(x, x_j). For callers that cache kernel values at fixed inputs (the acquisition scan).
+  std::span<const double> weights() const noexcept { return {weights_.data(), size_}; }
+
  private:
   double* factor_row(std::size_t i) noexcept { return &factor_[i * Capacity]; }
   const double* factor_row(std::size_t i) const noexcept { return &factor_[i * Capacity]; }

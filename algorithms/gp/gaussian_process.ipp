@@ -17,20 +17,6 @@ namespace erm::gp {
 
 namespace detail {
 
-// Calls visit(std::integral_constant<KernelKind, kind>{}), turning the runtime kind into a
-// compile-time one for the loops inside.
-template <class Visitor>
-decltype(auto) visit_kernel(KernelKind kind, Visitor&& visit) {
-  switch (kind) {
-    case KernelKind::matern32:
-      return visit(std::integral_constant<KernelKind, KernelKind::matern32>{});
-    case KernelKind::squared_exponential:
-      return visit(std::integral_constant<KernelKind, KernelKind::squared_exponential>{});
-    case KernelKind::matern52: break;
-  }
-  return visit(std::integral_constant<KernelKind, KernelKind::matern52>{});
-}
-
 template <std::size_t Dim>
 bool all_finite(const std::array<double, Dim>& x) noexcept {
   bool finite = true;
@@ -110,7 +96,7 @@ template <std::size_t Capacity, std::size_t Dim>
 base::Result<typename GaussianProcess<Capacity, Dim>::Prediction>
 GaussianProcess<Capacity, Dim>::predict(const Point& x) const noexcept {
   if (!detail::all_finite(x)) return base::Status::not_finite;
-  return detail::visit_kernel(config_.kernel.kind,
+  return visit_kernel(config_.kernel.kind,
                               [&](auto kind) { return predict_with<decltype(kind)::value>(x); });
 }
 
@@ -124,7 +110,7 @@ base::Status GaussianProcess<Capacity, Dim>::predict_batch(std::span<const Point
   }
   for (std::size_t begin = 0; begin < x.size(); begin += batch_chunk) {
     const std::size_t count = std::min(batch_chunk, x.size() - begin);
-    detail::visit_kernel(config_.kernel.kind, [&](auto kind) {
+    visit_kernel(config_.kernel.kind, [&](auto kind) {
       predict_chunk<decltype(kind)::value>(x.subspan(begin, count), &mean[begin], &variance[begin]);
     });
   }
@@ -135,7 +121,7 @@ template <std::size_t Capacity, std::size_t Dim>
 base::Result<typename GaussianProcess<Capacity, Dim>::Mean>
 GaussianProcess<Capacity, Dim>::predict_mean(const Point& x) const noexcept {
   if (!detail::all_finite(x)) return base::Status::not_finite;
-  return detail::visit_kernel(
+  return visit_kernel(
       config_.kernel.kind, [&](auto kind) { return predict_mean_with<decltype(kind)::value>(x); });
 }
 
@@ -148,7 +134,7 @@ base::Status GaussianProcess<Capacity, Dim>::predict_mean_batch(
   }
   for (std::size_t begin = 0; begin < x.size(); begin += batch_chunk) {
     const std::size_t count = std::min(batch_chunk, x.size() - begin);
-    detail::visit_kernel(config_.kernel.kind, [&](auto kind) {
+    visit_kernel(config_.kernel.kind, [&](auto kind) {
       predict_mean_chunk<decltype(kind)::value>(x.subspan(begin, count), &mean[begin]);
     });
   }
@@ -221,7 +207,7 @@ template <std::size_t Capacity, std::size_t Dim>
 base::Status GaussianProcess<Capacity, Dim>::append_factor_row(std::size_t i) noexcept {
   double* l = factor_row(i);
   const Point x = point(i);
-  detail::visit_kernel(config_.kernel.kind,
+  visit_kernel(config_.kernel.kind,
                        [&](auto kind) { kernel_row<decltype(kind)::value>(x, i, l); });
   forward_substitute(i, l);
   double squared_pivot = config_.kernel.signal_variance + config_.noise_variance;

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "algorithms/gp/exp_nonpositive.hpp"
 
@@ -44,6 +45,12 @@ struct RadialTerms {
   double correlation;
   double radial_factor;
 };
+
+// sqrt(r2), capped at max_scaled_distance; a plain select so that loops over it vectorise.
+inline double capped_distance(double r2) noexcept {
+  const double r = std::sqrt(r2);
+  return r < max_scaled_distance ? r : max_scaled_distance;
+}
 
 template <KernelKind Kind>
 inline RadialTerms radial_terms(double r2) noexcept {
@@ -88,6 +95,20 @@ inline double radial_factor(KernelKind kind, double r2) noexcept {
     case KernelKind::matern52: break;
   }
   return radial_factor<KernelKind::matern52>(r2);
+}
+
+// Calls visit(std::integral_constant<KernelKind, kind>{}), turning the runtime kind into a
+// compile-time one for the loops inside.
+template <class Visitor>
+decltype(auto) visit_kernel(KernelKind kind, Visitor&& visit) {
+  switch (kind) {
+    case KernelKind::matern32:
+      return visit(std::integral_constant<KernelKind, KernelKind::matern32>{});
+    case KernelKind::squared_exponential:
+      return visit(std::integral_constant<KernelKind, KernelKind::squared_exponential>{});
+    case KernelKind::matern52: break;
+  }
+  return visit(std::integral_constant<KernelKind, KernelKind::matern52>{});
 }
 
 // The hyperparameters a fit may change. Defaults: METHOD.md section 5 (prior variance 0.01,

@@ -1,10 +1,13 @@
 # erm-bench: the timing benchmarks, one subcommand each. Links the allocation counter so that
 # benchmarks can report allocations per operation.
-add_executable(erm-bench main.cpp report.cpp bench_detect.cpp)
+add_executable(erm-bench main.cpp report.cpp bench_detect.cpp bench_bo.cpp)
 erm_target_defaults(erm-bench)
-target_link_libraries(erm-bench PRIVATE erm_cli erm_alloc_counter erm_detection Eigen3::Eigen)
+target_link_libraries(erm-bench PRIVATE erm_cli erm_alloc_counter erm_detection erm_bo erm_acquisition_reference Eigen3::Eigen)
 
 # bench-smoke: each benchmark runs briefly and must produce its JSON (no timing is asserted).
 add_test(NAME bench_smoke_detect COMMAND erm-bench detect --samples 200 --json)
 set_tests_properties(bench_smoke_detect PROPERTIES LABELS "bench-smoke"
+  PASS_REGULAR_EXPRESSION "\"step_us_p50\": [0-9]")
+add_test(NAME bench_smoke_bo COMMAND erm-bench bo --responses 5 --warmup 1 --check 2 --json)
+set_tests_properties(bench_smoke_bo PROPERTIES LABELS "bench-smoke"
   PASS_REGULAR_EXPRESSION "\"step_us_p50\": [0-9]")

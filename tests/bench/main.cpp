@@ -18,6 +18,7 @@ struct Bench {
 
 constexpr Bench kBenches[] = {
     {"detect", erm::bench::detect_bench, "emergency-detector step (target: median <= 1 us)"},
+    {"bo", erm::bench::bo_bench, "GP-UCB responder step at n = 0..29 (target at n = 29: median <= 20 us)"},
 };
 
 void print_usage(std::ostream& out) {
