@@ -42,4 +42,16 @@ double UcbAcquisition::value_and_gradient(const ActionPoint& a, ActionPoint& gra
   return value;
 }
 
+bool UcbAcquisition::has_curvature() const noexcept {
+  return beta_ == 0.0 && gp_.config().kernel.kind != gp::KernelKind::matern32;
+}
+
+double UcbAcquisition::value_gradient_hessian(const ActionPoint& a, ActionPoint& gradient,
+                                              std::array<double, 4>& hessian) const noexcept {
+  const auto c = gp_.predict_mean_curvature(a).value();
+  gradient = {-c.gradient[0], -c.gradient[1]};
+  hessian = {-c.hessian[0][0], -c.hessian[0][1], -c.hessian[1][0], -c.hessian[1][1]};
+  return -c.mean;
+}
+
 }  // namespace erm::bo

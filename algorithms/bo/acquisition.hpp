@@ -31,6 +31,12 @@ class UcbAcquisition {
   // gradient (sqrt is not differentiable at 0) and only the mean's is used.
   double value_and_gradient(const ActionPoint& a, ActionPoint& gradient) const noexcept;
 
+  // True where UCB has a Hessian: beta = 0 (UCB = -mu) and a twice-differentiable kernel.
+  bool has_curvature() const noexcept;
+  // UCB, its gradient and Hessian (row-major 2 x 2). Precondition: has_curvature().
+  double value_gradient_hessian(const ActionPoint& a, ActionPoint& gradient,
+                                std::array<double, 4>& hessian) const noexcept;
+
  private:
   ResponseGp& gp_;
   double beta_;

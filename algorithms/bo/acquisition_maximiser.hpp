@@ -6,9 +6,11 @@
 //      cached per point: each step computes one new column, and with beta = 0 the scan is
 //      then the product of that cache with the GP's weights. With beta > 0 (the first five
 //      steps, few points) the GP's batch posterior is used;
-//   2. refine: from the best R candidates, projected quasi-Newton (BFGS on the free
-//      coordinates, active bounds fixed; projected backtracking line search) with analytic
-//      gradients, at most I iterations each;
+//   2. refine: the best candidates in rank order, skipping any within 0.6 grid spacings of
+//      where an earlier refinement ended, until R have been refined; each by projected Newton
+//      (exact Hessian where UCB has one: beta = 0 and a twice-differentiable kernel; BFGS
+//      otherwise), active bounds fixed, steps capped at 0.1, projected backtracking line
+//      search, at most I iterations;
 //   3. the best refined point wins; ties go to the better-ranked start, and scan ties to the
 //      lower grid index, so the same state always gives the same action.
 
@@ -21,7 +23,8 @@
 namespace erm::bo {
 
 // Defaults from the reference check (erm-bench bo, closed-loop states at length-scale 0.1):
-// G = 13 with R = 3 missed the global maximum in 4 of 1,160 steps, G = 16 with R = 6 in none.
+// G = 13 with R = 3 missed the global maximum in 4 of 1,160 steps; G = 16 with R = 4 or 5 in
+// 1 of 5,800; G = 16 with R = 6 in none of 5,800.
 struct MaximiserConfig {
   std::size_t grid_points_per_axis = 16;  // G: spacing 1/15 ~ 0.067, two thirds of a length-scale
   std::size_t refine_starts = 6;          // R
@@ -41,6 +44,7 @@ class AcquisitionMaximiser {
  public:
   static constexpr std::size_t kMaxGridPointsPerAxis = 24;
   static constexpr std::size_t kMaxStarts = 8;
+  static constexpr std::size_t kMaxRanked = 24;  // best candidates considered as starts
   static constexpr std::size_t kMaxIterations = 100;
   static constexpr std::size_t kMaxLineSearchHalvings = 20;
 

@@ -112,11 +112,13 @@ ResponseStep GpUcbResponder::step(double error, hal::Action policy_action) noexc
   if (gp_.empty()) {
     action = first_action(policy_action);
     trace_.acquisition = 0.0;
+    trace_.evaluations = 0;
   } else {
     UcbAcquisition acquisition(gp_, trace_.beta);
     const AcquisitionMaximum best = maximiser_.maximise(acquisition);
     action = {best.at[0], best.at[1]};
     trace_.acquisition = best.value;
+    trace_.evaluations = best.evaluations;
   }
   action = hal::sanitize(action);
   pending_ = true;

@@ -63,6 +63,7 @@ struct ResponderTrace {
   double beta = 0.0;
   double last_rate = 0.0;        // e_dot of the previous action (0 if none yet)
   double acquisition = 0.0;      // UCB at the chosen action (0 at a data-free step)
+  std::size_t evaluations = 0;   // posterior-with-gradient evaluations the maximiser spent
 };
 
 class GpUcbResponder final : public Responder {

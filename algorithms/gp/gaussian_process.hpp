@@ -53,6 +53,14 @@ struct LatentMean {
   std::array<double, Dim> gradient{};  // grad_x mu(x)
 };
 
+// The latent mean with its Hessian, for Newton steps on it.
+template <std::size_t Dim>
+struct LatentMeanCurvature {
+  double mean = 0.0;
+  std::array<double, Dim> gradient{};
+  std::array<std::array<double, Dim>, Dim> hessian{};  // symmetric
+};
+
 template <std::size_t Capacity = 30, std::size_t Dim = 2>
 class GaussianProcess {
  public:
@@ -60,6 +68,7 @@ class GaussianProcess {
   using Config = GpConfig<Dim>;
   using Prediction = LatentPrediction<Dim>;
   using Mean = LatentMean<Dim>;
+  using MeanCurvature = LatentMeanCurvature<Dim>;
 
   static constexpr std::size_t capacity = Capacity;
   static constexpr std::size_t dimension = Dim;
@@ -113,6 +122,10 @@ class GaussianProcess {
   // Latent posterior mean and its gradient at x: O(n). not_finite for a non-finite x.
   base::Result<Mean> predict_mean(const Point& x) const noexcept;
 
+  // Latent posterior mean, gradient and Hessian at x: O(n). invalid_argument for Matern 3/2,
+  // which is not twice differentiable at the data; not_finite for a non-finite x.
+  base::Result<MeanCurvature> predict_mean_curvature(const Point& x) const noexcept;
+
   // Latent posterior mean at many inputs, O(n) each; equal spans (else size_mismatch),
   // not_finite with nothing written. Needs no scratch beyond the stack.
   base::Status predict_mean_batch(std::span<const Point> x, std::span<double> mean) const noexcept;
@@ -140,6 +153,8 @@ class GaussianProcess {
   Prediction predict_with(const Point& x) const noexcept;
   template <KernelKind Kind>
   Mean predict_mean_with(const Point& x) const noexcept;
+  template <KernelKind Kind>
+  MeanCurvature predict_mean_curvature_with(const Point& x) const noexcept;
   template <KernelKind Kind>
   void predict_mean_chunk(std::span<const Point> x, double* mean) const noexcept;
   template <KernelKind Kind>

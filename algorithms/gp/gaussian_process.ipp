@@ -325,6 +325,59 @@ typename GaussianProcess<Capacity, Dim>::Mean GaussianProcess<Capacity, Dim>::pr
   return m;
 }
 
+template <std::size_t Capacity, std::size_t Dim>
+base::Result<typename GaussianProcess<Capacity, Dim>::MeanCurvature>
+GaussianProcess<Capacity, Dim>::predict_mean_curvature(const Point& x) const noexcept {
+  if (!detail::all_finite(x)) return base::Status::not_finite;
+  switch (config_.kernel.kind) {
+    case KernelKind::squared_exponential:
+      return predict_mean_curvature_with<KernelKind::squared_exponential>(x);
+    case KernelKind::matern52: return predict_mean_curvature_with<KernelKind::matern52>(x);
+    case KernelKind::matern32: break;
+  }
+  return base::Status::invalid_argument;
+}
+
+// mu = m + sum_j a_j rho_j, grad mu = -sum_j a_j g_j v_j, Hess mu = -sum_j a_j (g_j Lambda +
+// 2 g'_j v_j v_j^T), with a_j = alpha_j sf2 and v_j = Lambda (x - x_j). The kernel terms are
+// computed in one pass over the points (it vectorises), the sums in short passes after it.
+template <std::size_t Capacity, std::size_t Dim>
+template <KernelKind Kind>
+typename GaussianProcess<Capacity, Dim>::MeanCurvature
+GaussianProcess<Capacity, Dim>::predict_mean_curvature_with(const Point& x) const noexcept {
+  const std::size_t n = size_;
+  const double sf2 = config_.kernel.signal_variance;
+  std::array<double, Capacity> value, slope, bend;  // a_j rho_j, a_j g_j, 2 a_j g'_j
+  scaled_squared_distances(x, n, value.data());
+  for (std::size_t j = 0; j < n; ++j) {
+    const CurvatureTerms t = curvature_terms<Kind>(value[j]);
+    const double a = weights_[j] * sf2;
+    value[j] = a * t.correlation;
+    slope[j] = a * t.radial_factor;
+    bend[j] = 2.0 * a * t.radial_factor_slope;
+  }
+  // One pass for every sum: the accumulators are independent chains the CPU overlaps, where
+  // a loop per sum would wait on each addition in turn.
+  MeanCurvature m;
+  m.mean = config_.prior_mean;
+  double slope_sum = 0.0;
+  for (std::size_t j = 0; j < n; ++j) {
+    std::array<double, Dim> v;
+    for (std::size_t d = 0; d < Dim; ++d) v[d] = (x[d] - inputs_[d][j]) * inverse_squared_length_scales_[d];
+    m.mean += value[j];
+    slope_sum += slope[j];
+    for (std::size_t d = 0; d < Dim; ++d) {
+      m.gradient[d] -= slope[j] * v[d];
+      for (std::size_t e = d; e < Dim; ++e) m.hessian[d][e] -= bend[j] * v[d] * v[e];
+    }
+  }
+  for (std::size_t d = 0; d < Dim; ++d) {
+    m.hessian[d][d] -= slope_sum * inverse_squared_length_scales_[d];
+    for (std::size_t e = 0; e < d; ++e) m.hessian[d][e] = m.hessian[e][d];  // exactly symmetric
+  }
+  return m;
+}
+
 // Mean only, for at most batch_chunk candidates: per point j, one contiguous pass over them.
 template <std::size_t Capacity, std::size_t Dim>
 template <KernelKind Kind>

@@ -31,6 +31,8 @@ const char* to_string(KernelKind kind) noexcept;
 // inf * 0 = NaN for inputs that are finite but astronomically far apart.
 inline constexpr double max_scaled_distance = 1e3;
 
+// sqrt(r2), capped at max_scaled_distance; a plain select (not std::min on references) so
+// that loops over it vectorise.
 inline double clamped_scaled_distance(double r2) noexcept {
   const double r = std::sqrt(r2);
   return r < max_scaled_distance ? r : max_scaled_distance;
@@ -46,12 +48,6 @@ struct RadialTerms {
   double radial_factor;
 };
 
-// sqrt(r2), capped at max_scaled_distance; a plain select so that loops over it vectorise.
-inline double capped_distance(double r2) noexcept {
-  const double r = std::sqrt(r2);
-  return r < max_scaled_distance ? r : max_scaled_distance;
-}
-
 template <KernelKind Kind>
 inline RadialTerms radial_terms(double r2) noexcept {
   if constexpr (Kind == KernelKind::squared_exponential) {
@@ -65,6 +61,34 @@ inline RadialTerms radial_terms(double r2) noexcept {
     const double s = std::sqrt(5.0) * clamped_scaled_distance(r2);
     const double e = exp_nonpositive(-s);
     return {(1.0 + s + s * s / 3.0) * e, (5.0 / 3.0) * (1.0 + s) * e};
+  }
+}
+
+// The Hessian of a kernel needs g'(r2) = dg / d(r2) as well:
+//   grad_x^2 k = -sf2 [ g Lambda + 2 g' (Lambda u)(Lambda u)^T ],  u = x - x', Lambda = diag(1 / l^2)
+//   SE:   g' = -e^(-r^2/2) / 2
+//   M5/2: g' = -(25/6) e^-s
+// Matern 3/2 is only once differentiable where two inputs meet (its g' grows like 1/r): it has
+// no curvature, and callers fall back to quasi-Newton.
+template <KernelKind Kind>
+inline constexpr bool has_curvature = Kind != KernelKind::matern32;
+
+struct CurvatureTerms {
+  double correlation;
+  double radial_factor;
+  double radial_factor_slope;  // g'(r2)
+};
+
+template <KernelKind Kind>
+inline CurvatureTerms curvature_terms(double r2) noexcept {
+  static_assert(has_curvature<Kind>);
+  if constexpr (Kind == KernelKind::squared_exponential) {
+    const double e = exp_nonpositive(-0.5 * r2);
+    return {e, e, -0.5 * e};
+  } else {
+    const double s = std::sqrt(5.0) * clamped_scaled_distance(r2);
+    const double e = exp_nonpositive(-s);
+    return {(1.0 + s + s * s / 3.0) * e, (5.0 / 3.0) * (1.0 + s) * e, -(25.0 / 6.0) * e};
   }
 }
 

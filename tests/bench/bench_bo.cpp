@@ -57,6 +57,7 @@ int bo_bench(int argc, const char* const* argv) {
   std::vector<std::vector<double>> step_us(kSteps);  // by n, the GP points the step maximised over
   for (auto& v : step_us) v.reserve(responses);
   std::vector<double> reference_us;
+  std::vector<double> evaluations_at_29;
   std::size_t misses = 0, checked = 0;
   std::uint64_t allocations = 0, steps = 0;
 
@@ -73,6 +74,7 @@ int bo_bench(int argc, const char* const* argv) {
         allocations += scope.allocations();
         ++steps;
         step_us[responder.trace().points].push_back(elapsed);
+        if (responder.trace().points == kSteps - 1) evaluations_at_29.push_back(static_cast<double>(responder.trace().evaluations));
       }
       if (timed && r - warmup < check && responder.trace().points > 0) {
         bo::ResponseGp gp = responder.gp();  // the reference needs the batch scratch: a copy
@@ -99,6 +101,8 @@ int bo_bench(int argc, const char* const* argv) {
   const auto at29 = cli::summarize(step_us[kSteps - 1]);
   report.add_timing("step_us", at29, "step at n = 29, us");
   report.add_timing("overall_step_us", cli::summarize(all), "step over all n, us");
+  report.add("refine_evaluations_p50", cli::summarize(evaluations_at_29).median,
+             "posterior-with-gradient evaluations per step at n = 29 (median)");
   const auto reference = cli::summarize(reference_us);
   report.add("reference_us_p50", reference.median, "reference maximiser (grid + NLopt) per step, us (median)");
   report.add("speedup_vs_reference_p50", reference.median / cli::summarize(all).median,

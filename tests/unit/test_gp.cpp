@@ -852,3 +852,49 @@ TEST_CASE("exp_nonpositive is within 2 ulp of std::exp on [-708, 0] and 0 below"
   REQUIRE(erm::gp::exp_nonpositive(-709.0) == 0.0);
   REQUIRE(erm::gp::exp_nonpositive(-std::numeric_limits<double>::infinity()) == 0.0);
 }
+
+TEST_CASE("mean curvature: Hessian against central differences of the gradient") {
+  // h = 1e-5 on inputs in [0, 1] with length-scales >= 0.1: the difference quotient's
+  // truncation error ~ h^2 |third derivative| ~ 1e-10 * 1e4 = 1e-6 relative at worst.
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> box(0.0, 1.0);
+  std::normal_distribution<double> target(0.0, 5.0);
+  for (const auto kind : {erm::gp::KernelKind::matern52, erm::gp::KernelKind::squared_exponential}) {
+    erm::gp::GaussianProcess<30, 2> gp;
+    erm::gp::GpConfig<2> config;
+    config.kernel.kind = kind;
+    config.kernel.length_scales = {0.1, 0.2};
+    config.prior_mean = 0.3;
+    REQUIRE(gp.configure(config) == erm::base::Status::ok);
+    for (int j = 0; j < 25; ++j) (void)gp.add_point({box(rng), box(rng)}, target(rng));
+    for (int trial = 0; trial < 50; ++trial) {
+      const std::array<double, 2> x{box(rng), box(rng)};
+      const auto c = gp.predict_mean_curvature(x);
+      REQUIRE(c.ok());
+      const auto plain = gp.predict_mean(x).value();
+      REQUIRE(c.value().mean == Approx(plain.mean).margin(1e-12));
+      REQUIRE(c.value().gradient[0] == Approx(plain.gradient[0]).margin(1e-10));
+      REQUIRE(c.value().gradient[1] == Approx(plain.gradient[1]).margin(1e-10));
+      const double h = 1e-5;
+      double scale = 1e-300;
+      for (const auto& row : c.value().hessian) for (double v : row) scale = std::max(scale, std::abs(v));
+      for (std::size_t d = 0; d < 2; ++d) {
+        auto up = x, down = x;
+        up[d] += h;
+        down[d] -= h;
+        const auto gu = gp.predict_mean(up).value().gradient;
+        const auto gd = gp.predict_mean(down).value().gradient;
+        for (std::size_t e = 0; e < 2; ++e) {
+          CAPTURE(erm::gp::to_string(kind), d, e);
+          REQUIRE(c.value().hessian[d][e] == Approx((gu[e] - gd[e]) / (2 * h)).margin(1e-6 * scale));
+        }
+      }
+      REQUIRE(c.value().hessian[0][1] == c.value().hessian[1][0]);
+    }
+  }
+  erm::gp::GaussianProcess<30, 2> m32;
+  erm::gp::GpConfig<2> config;
+  config.kernel.kind = erm::gp::KernelKind::matern32;
+  REQUIRE(m32.configure(config) == erm::base::Status::ok);
+  REQUIRE(m32.predict_mean_curvature({0.5, 0.5}).status() == erm::base::Status::invalid_argument);
+}
