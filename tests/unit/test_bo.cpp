@@ -314,6 +314,33 @@ TEST_CASE("acquisition maximiser finds the global maximum of random GP states") 
   REQUIRE(misses == 0);
 }
 
+TEST_CASE("acquisition maximiser: its kernel cache follows the GP from state to state") {
+  // One maximiser reused across states that share a prefix of points (as consecutive steps
+  // do), across a response restart, and across a kernel change must answer exactly as a fresh
+  // maximiser does on each state.
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> box(0.0, 1.0);
+  ResponseGp gp;
+  AcquisitionMaximiser reused;
+  for (int state = 0; state < 60; ++state) {
+    if (state % 20 == 0) gp.clear();  // a new response
+    if (state == 40) {
+      auto config = gp.config();
+      config.kernel.length_scales = {0.2, 0.15};
+      REQUIRE(gp.configure(config) == Status::ok);
+    }
+    if (!gp.full()) REQUIRE(erm::base::usable(gp.add_point({box(rng), box(rng)}, 5.0 * box(rng) - 1.0)));
+    UcbAcquisition a(gp, 0.0);
+    const AcquisitionMaximum got = reused.maximise(a);
+    AcquisitionMaximiser fresh;
+    UcbAcquisition b(gp, 0.0);
+    const AcquisitionMaximum want = fresh.maximise(b);
+    CAPTURE(state);
+    REQUIRE(got.at == want.at);
+    REQUIRE(got.value == want.value);
+  }
+}
+
 // The paper's responder is not a converging optimiser: the age penalty makes every old point
 // look worse, so it keeps moving. What it must do is find the actions under which the error
 // falls, and keep returning there. The synthetic objective: the error falls only within
