@@ -34,6 +34,8 @@ erm_unit_test(erm_test_detection SOURCES unit/test_detection.cpp LIBS erm_detect
 erm_unit_test(erm_test_calibration SOURCES unit/test_calibration.cpp LIBS erm_calibration)
 erm_unit_test(erm_test_gp SOURCES unit/test_gp.cpp LIBS erm_gp erm_gp_fit Eigen3::Eigen NLopt::nlopt)
 erm_unit_test(erm_test_bo SOURCES unit/test_bo.cpp LIBS erm_bo erm_acquisition_reference)
+erm_unit_test(erm_test_sim_geometry SOURCES unit/test_sim_geometry.cpp LIBS erm_sim_geometry)
+erm_unit_test(erm_test_vehicle SOURCES unit/test_vehicle.cpp LIBS erm_vehicle)
 
 add_subdirectory(bench)
 add_subdirectory(cli)
