@@ -1,3 +1,4 @@
-# The vehicle simulator (issue 4), bottom-up: geometry, then the vehicle model.
+# The vehicle simulator (issue 4), bottom-up: geometry, the vehicle model, the scenarios.
 add_subdirectory(geometry)
 add_subdirectory(vehicle)
+add_subdirectory(scenario)

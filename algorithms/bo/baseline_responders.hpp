@@ -5,7 +5,7 @@
 #include <cstdint>
 
 #include "algorithms/bo/responder.hpp"
-#include "algorithms/bo/split_mix.hpp"
+#include "hal/base/split_mix.hpp"
 
 namespace erm::bo {
 
@@ -14,12 +14,12 @@ class RandomResponder final : public Responder {
   explicit RandomResponder(std::uint64_t seed = 1) noexcept : seed_(seed), rng_(seed) {}
   const char* name() const noexcept override { return "random"; }
   // The sequence restarts from the seed at every response: a response is reproducible alone.
-  void begin(std::span<const double>) noexcept override { rng_ = SplitMix64(seed_); }
+  void begin(std::span<const double>) noexcept override { rng_ = base::SplitMix64(seed_); }
   ResponseStep step(double error, hal::Action policy_action) noexcept override;
 
  private:
   std::uint64_t seed_;
-  SplitMix64 rng_;
+  base::SplitMix64 rng_;
 };
 
 class NoActionResponder final : public Responder {

@@ -55,7 +55,7 @@ void GpUcbResponder::begin(std::span<const double> errors_before) noexcept {
   rate_steps_.clear();
   step_ = 0;
   pending_ = false;
-  rng_ = SplitMix64(config_.seed);
+  rng_ = base::SplitMix64(config_.seed);
   trace_ = {};
 }
 

@@ -18,7 +18,7 @@
 #include "algorithms/bo/error_rate.hpp"
 #include "algorithms/bo/responder.hpp"
 #include "algorithms/bo/schedules.hpp"
-#include "algorithms/bo/split_mix.hpp"
+#include "hal/base/split_mix.hpp"
 #include "algorithms/gp/gp_config.hpp"
 #include "hal/base/fixed_vector.hpp"
 
@@ -90,7 +90,7 @@ class GpUcbResponder final : public Responder {
   ErrorRateFilter filter_;
   ResponseGp gp_;
   AcquisitionMaximiser maximiser_;
-  SplitMix64 rng_{1};
+  base::SplitMix64 rng_{1};
   base::FixedVector<double, kMaxResponseSteps> rates_;         // e_dot_j, j = 1 .. n
   base::FixedVector<std::size_t, kMaxResponseSteps> rate_steps_;  // the step j each rate belongs to
   base::FixedVector<double, kMaxResponseSteps> targets_;       // scratch: penalised rates

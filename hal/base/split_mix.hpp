@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-namespace erm::bo {
+namespace erm::base {
 
 class SplitMix64 {
  public:
@@ -25,4 +25,4 @@ class SplitMix64 {
   std::uint64_t state_;
 };
 
-}  // namespace erm::bo
+}  // namespace erm::base
