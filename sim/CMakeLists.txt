@@ -1,4 +1,6 @@
-# The vehicle simulator (issue 4), bottom-up: geometry, the vehicle model, the scenarios.
+# The vehicle simulator (issue 4), bottom-up: geometry, the vehicle model, the town map, the
+# scenarios.
 add_subdirectory(geometry)
 add_subdirectory(vehicle)
+add_subdirectory(world)
 add_subdirectory(scenario)

@@ -36,6 +36,7 @@ erm_unit_test(erm_test_gp SOURCES unit/test_gp.cpp LIBS erm_gp erm_gp_fit Eigen3
 erm_unit_test(erm_test_bo SOURCES unit/test_bo.cpp LIBS erm_bo erm_acquisition_reference)
 erm_unit_test(erm_test_sim_geometry SOURCES unit/test_sim_geometry.cpp LIBS erm_sim_geometry)
 erm_unit_test(erm_test_vehicle SOURCES unit/test_vehicle.cpp LIBS erm_vehicle)
+erm_unit_test(erm_test_world SOURCES unit/test_world.cpp LIBS erm_world)
 erm_unit_test(erm_test_scenario SOURCES unit/test_scenario.cpp LIBS erm_scenario)
 target_compile_definitions(erm_test_scenario PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
 
