@@ -1,6 +1,8 @@
 # The vehicle simulator (issue 4), bottom-up: geometry, the vehicle model, the town map, the
-# scenarios.
+# scenarios, the autopilot and the episode runner.
 add_subdirectory(geometry)
 add_subdirectory(vehicle)
 add_subdirectory(world)
 add_subdirectory(scenario)
+add_subdirectory(autopilot)
+add_subdirectory(episode)

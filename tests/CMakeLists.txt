@@ -39,6 +39,8 @@ erm_unit_test(erm_test_vehicle SOURCES unit/test_vehicle.cpp LIBS erm_vehicle)
 erm_unit_test(erm_test_world SOURCES unit/test_world.cpp LIBS erm_world)
 erm_unit_test(erm_test_scenario SOURCES unit/test_scenario.cpp LIBS erm_scenario)
 target_compile_definitions(erm_test_scenario PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
+erm_unit_test(erm_test_episode SOURCES unit/test_episode.cpp LIBS erm_episode)
+target_compile_definitions(erm_test_episode PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
 
 add_subdirectory(bench)
 add_subdirectory(cli)

@@ -2,4 +2,4 @@
 # allocates and throws, so it sits with the tools, not on the tick path).
 add_library(erm_scenario STATIC scenario_loader.cpp scenario_draw.cpp)
 erm_target_defaults(erm_scenario)
-target_link_libraries(erm_scenario PUBLIC erm_cli erm_sim_geometry erm_base)
+target_link_libraries(erm_scenario PUBLIC erm_cli erm_sim_geometry erm_world erm_base)

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "sim/geometry/vec.hpp"
+#include "sim/world/colour.hpp"
 
 namespace erm::sim {
 
@@ -23,11 +24,7 @@ inline constexpr const char* kScenarioFormat = "erm-scenario/1";
 // At most this many primitives per obstacle: the renderer tests every part for every ray.
 inline constexpr std::size_t kMaxObstacleParts = 32;
 
-struct Rgb {
-  std::uint8_t r = 0;
-  std::uint8_t g = 0;
-  std::uint8_t b = 0;
-};
+// Colours are the world's Rgb (sim/world/colour.hpp), so obstacles and the town share one type.
 
 // An axis-aligned box in the obstacle's frame: size_m = {length (x), width (y), height (z)}.
 struct BoxShape {
