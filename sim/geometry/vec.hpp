@@ -29,7 +29,9 @@ constexpr double dot(Vec2 a, Vec2 b) noexcept { return a.x * b.x + a.y * b.y; }
 constexpr double cross(Vec2 a, Vec2 b) noexcept { return a.x * b.y - a.y * b.x; }
 // a rotated by +90 degrees: the left-hand normal of a direction.
 constexpr Vec2 perp(Vec2 a) noexcept { return {-a.y, a.x}; }
-inline double norm(Vec2 a) noexcept { return std::hypot(a.x, a.y); }
+// sqrt of the dot product, not std::hypot: glibc's hypot guards against overflow that metre-scale
+// coordinates never reach, at several times the cost (it showed in the renderer's profile).
+inline double norm(Vec2 a) noexcept { return std::sqrt(dot(a, a)); }
 constexpr double norm_squared(Vec2 a) noexcept { return dot(a, a); }
 // The unit vector along a; the zero vector stays zero (callers never divide by zero).
 inline Vec2 normalised(Vec2 a) noexcept {
