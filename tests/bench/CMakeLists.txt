@@ -1,8 +1,8 @@
 # erm-bench: the timing benchmarks, one subcommand each. Links the allocation counter so that
 # benchmarks can report allocations per operation.
-add_executable(erm-bench main.cpp report.cpp bench_detect.cpp bench_bo.cpp)
+add_executable(erm-bench main.cpp report.cpp bench_detect.cpp bench_bo.cpp bench_sim.cpp)
 erm_target_defaults(erm-bench)
-target_link_libraries(erm-bench PRIVATE erm_cli erm_alloc_counter erm_detection erm_bo erm_acquisition_reference Eigen3::Eigen)
+target_link_libraries(erm-bench PRIVATE erm_cli erm_alloc_counter erm_detection erm_bo erm_acquisition_reference erm_episode erm_render Eigen3::Eigen)
 
 # bench-smoke: each benchmark runs briefly and must produce its JSON (no timing is asserted).
 add_test(NAME bench_smoke_detect COMMAND erm-bench detect --samples 200 --json)
@@ -11,3 +11,6 @@ set_tests_properties(bench_smoke_detect PROPERTIES LABELS "bench-smoke"
 add_test(NAME bench_smoke_bo COMMAND erm-bench bo --responses 5 --warmup 1 --check 2 --json)
 set_tests_properties(bench_smoke_bo PROPERTIES LABELS "bench-smoke"
   PASS_REGULAR_EXPRESSION "\"step_us_p50\": [0-9]")
+add_test(NAME bench_smoke_sim COMMAND erm-bench sim --ticks 50 --json)
+set_tests_properties(bench_smoke_sim PROPERTIES LABELS "bench-smoke"
+  PASS_REGULAR_EXPRESSION "\"render_ms_p50\": [0-9]")

@@ -5,5 +5,6 @@ namespace erm::bench {
 
 int detect_bench(int argc, const char* const* argv);
 int bo_bench(int argc, const char* const* argv);
+int sim_bench(int argc, const char* const* argv);
 
 }  // namespace erm::bench

@@ -8,6 +8,7 @@ int main(int argc, char** argv) {
   static constexpr erm::cli::Subcommand kBenches[] = {
       {"detect", erm::bench::detect_bench, "emergency-detector step (target: median <= 1 us)"},
       {"bo", erm::bench::bo_bench, "GP-UCB responder step at n = 0..29 (target at n = 29: median <= 20 us)"},
+      {"sim", erm::bench::sim_bench, "camera frame and simulation step (targets: 0.5 ms, 1 ms)"},
   };
   return erm::cli::run_subcommands(
       "erm-bench", "Repeated timed runs after warm-up; prints median, p99 and max (--json for machines).",
