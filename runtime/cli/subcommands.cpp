@@ -14,7 +14,7 @@ void print_usage(std::ostream& out, const std::string& program, const std::strin
       << description << "\n\ncommands:\n";
   for (const auto& c : commands) {
     const std::size_t width = std::strlen(c.name);
-    out << "  " << c.name << std::string(width < 12 ? 12 - width : 1, ' ') << c.summary << "\n";
+    out << "  " << c.name << std::string(width < 15 ? 15 - width : 1, ' ') << c.summary << "\n";
   }
 }
 

@@ -1,0 +1,10 @@
+#pragma once
+// erm-sim: the simulator's host tool. One function per subcommand; main() dispatches.
+
+namespace erm::sim_tool {
+
+int render_command(int argc, const char* const* argv);         // one camera frame of a scenario
+int contact_sheet_command(int argc, const char* const* argv);  // the nine scenarios in one picture
+int scenario_command(int argc, const char* const* argv);       // one run in-process, its outcome
+
+}  // namespace erm::sim_tool

@@ -1,0 +1,13 @@
+// erm-sim: renders, runs and pictures the simulator's scenarios.
+
+#include "runtime/cli/subcommands.hpp"
+#include "sim/tools/erm_sim/commands.hpp"
+
+int main(int argc, char** argv) {
+  static constexpr erm::cli::Subcommand kCommands[] = {
+      {"render", erm::sim_tool::render_command, "a scenario's camera frame at a distance -> PNG"},
+      {"contact-sheet", erm::sim_tool::contact_sheet_command, "all scenarios at their trigger distance -> one PNG"},
+      {"scenario", erm::sim_tool::scenario_command, "one run with the responder none|random; its outcome"},
+  };
+  return erm::cli::run_subcommands("erm-sim", "The vehicle simulator's host tool.", kCommands, argc, argv);
+}

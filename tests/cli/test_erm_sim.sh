@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# erm-sim end to end: the contact sheet is written, a run without a response collides (the
+# paper's worst case), runs are reproducible, and bad input gives one line and a non-zero exit.
+# usage: test_erm_sim.sh BIN_DIR SCENARIO_DIR
+set -u
+bin="$1/erm-sim"
+scenarios="$2"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+check() {  # check DESCRIPTION COMMAND...: the command must succeed
+  local what="$1"
+  shift
+  if "$@"; then passes=$((passes + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
+}
+
+check "contact sheet" "$bin" contact-sheet --scenarios "$scenarios" --out "$work/sheet.png"
+check "contact sheet is a PNG" bash -c "head -c 8 '$work/sheet.png' | od -An -tx1 | grep -q '89 50 4e 47 0d 0a 1a 0a'"
+check "render" "$bin" render --scenario "$scenarios/scenario_4.json" --distance 20 --scale 2 --out "$work/s4.png"
+for id in 1 6; do
+  out=$("$bin" scenario --file "$scenarios/scenario_$id.json" --responder none --json)
+  check "scenario $id without a response collides" grep -q '"with": "obstacle"' <<<"$out"
+done
+a=$("$bin" scenario --file "$scenarios/scenario_2.json" --responder random --seed 5 --json)
+b=$("$bin" scenario --file "$scenarios/scenario_2.json" --responder random --seed 5 --json)
+check "random runs repeat for a seed" test "$a" = "$b"
+printf '{"format": "erm-scenario/1", "id": 1}\n' > "$work/bad.json"
+err=$("$bin" scenario --file "$work/bad.json" 2>&1 >/dev/null); status=$?
+check "bad scenario: exit 1" test "$status" -eq 1
+check "bad scenario: one line naming the file" bash -c "[ \$(wc -l <<<'$err') -eq 1 ] && grep -q 'bad.json' <<<'$err'"
+err=$("$bin" scenario --file "$scenarios/scenario_1.json" --responder bo 2>&1 >/dev/null); status=$?
+check "unknown responder: exit 2" test "$status" -eq 2
+check "help" "$bin" --help
+
+echo "$passes passed, $failures failed"
+[ "$failures" -eq 0 ]
