@@ -1,5 +1,5 @@
 # The vehicle simulator (issue 4), bottom-up: geometry, the vehicle model, the town map, the
-# scenarios, the autopilot and the episode runner.
+# scenarios, the camera, the autopilot, the episode runner, and the erm-sim host tool.
 add_subdirectory(geometry)
 add_subdirectory(vehicle)
 add_subdirectory(world)

@@ -1,11 +1,7 @@
 #pragma once
-// What an episode needs from a scenario file and its per-run draw, as plain geometry.
-//
-// Why a separate struct: sim/scenario/scenario.hpp and sim/world/colour.hpp (included by
-// town_map.hpp) each define erm::sim::Rgb, so no translation unit can include both. The episode
-// keeps the two apart: scenario_setup.cpp sees only the scenario, episode.cpp only the map, and
-// the public headers forward-declare both. Once the scenario module uses the world's Rgb this
-// indirection can go.
+// What an episode needs from a scenario file and its per-run draw, as plain geometry: the
+// episode works on this, not on the file format, and its headers only forward-declare the
+// scenario and the map (lighter includes for every user of the episode).
 
 #include <array>
 #include <cstdint>

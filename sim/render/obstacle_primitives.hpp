@@ -1,8 +1,5 @@
 #pragma once
 // A scenario's obstacle placed in the world: its parts as world-frame primitives.
-//
-// Note: include this and not the town map's headers in the same file; sim/world/colour.hpp and
-// sim/scenario/scenario.hpp both define erm::sim::Rgb.
 
 #include <cstddef>
 #include <span>

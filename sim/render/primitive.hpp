@@ -1,6 +1,5 @@
 #pragma once
-// One world-frame primitive of an obstacle as the renderer draws it. Its colour is a plain
-// RGB triple because this header sits between the town map's and the scenario's colour types.
+// One world-frame primitive of an obstacle as the renderer draws it.
 
 #include <array>
 #include <cstdint>
