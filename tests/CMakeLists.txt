@@ -41,6 +41,7 @@ erm_unit_test(erm_test_scenario SOURCES unit/test_scenario.cpp LIBS erm_scenario
 target_compile_definitions(erm_test_scenario PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
 erm_unit_test(erm_test_episode SOURCES unit/test_episode.cpp LIBS erm_episode)
 target_compile_definitions(erm_test_episode PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
+erm_unit_test(erm_test_dataset SOURCES unit/test_dataset.cpp LIBS erm_dataset)
 erm_unit_test(erm_test_render SOURCES unit/test_render.cpp LIBS erm_render erm_vehicle)
 
 add_subdirectory(bench)

@@ -31,6 +31,10 @@ check "bad scenario: exit 1" test "$status" -eq 1
 check "bad scenario: one line naming the file" bash -c "[ \$(wc -l <<<'$err') -eq 1 ] && grep -q 'bad.json' <<<'$err'"
 err=$("$bin" scenario --file "$scenarios/scenario_1.json" --responder bo 2>&1 >/dev/null); status=$?
 check "unknown responder: exit 2" test "$status" -eq 2
+check "dataset" "$bin" dataset --frames 40 --seed 2 --out "$work/nominal.ermds"
+check "dataset size: header + 40 records" test "$(stat -c %s "$work/nominal.ermds")" -eq $((48 + 40 * 12304))
+"$bin" dataset --frames 40 --seed 2 --out "$work/again.ermds" 2>/dev/null >/dev/null
+check "dataset repeats for a seed" cmp -s "$work/nominal.ermds" "$work/again.ermds"
 check "help" "$bin" --help
 
 echo "$passes passed, $failures failed"

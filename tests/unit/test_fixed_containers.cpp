@@ -1,5 +1,9 @@
 #include <catch2/catch.hpp>
 
+#include <span>
+#include <string>
+
+#include "hal/base/crc32.hpp"
 #include "hal/base/fixed_vector.hpp"
 #include "hal/base/ring_buffer.hpp"
 #include "hal/base/status.hpp"
@@ -115,4 +119,13 @@ TEST_CASE("Result carries a value or a status") {
   REQUIRE(bad.value_or(-1.0) == -1.0);
   REQUIRE(std::string(erm::base::to_string(Status::capacity_exceeded)) == "capacity_exceeded");
   REQUIRE(Result<int>(Status::jittered).ok());  // informational: the value may be used
+}
+
+TEST_CASE("CRC-32 matches the standard check value and composes incrementally") {
+  const std::string check = "123456789";
+  const auto bytes = std::span(reinterpret_cast<const std::uint8_t*>(check.data()), check.size());
+  REQUIRE(erm::base::crc32_update(0, bytes) == 0xCBF4'3926U);  // the catalogued CRC-32/ISO-HDLC check
+  const std::uint32_t first = erm::base::crc32_update(0, bytes.first(4));
+  REQUIRE(erm::base::crc32_update(first, bytes.subspan(4)) == 0xCBF4'3926U);
+  REQUIRE(erm::base::crc32_update(0, {}) == 0U);
 }

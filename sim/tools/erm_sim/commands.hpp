@@ -6,5 +6,6 @@ namespace erm::sim_tool {
 int render_command(int argc, const char* const* argv);         // one camera frame of a scenario
 int contact_sheet_command(int argc, const char* const* argv);  // the nine scenarios in one picture
 int scenario_command(int argc, const char* const* argv);       // one run in-process, its outcome
+int dataset_command(int argc, const char* const* argv);        // nominal driving frames for training
 
 }  // namespace erm::sim_tool
