@@ -35,6 +35,8 @@ check "dataset" "$bin" dataset --frames 40 --seed 2 --out "$work/nominal.ermds"
 check "dataset size: header + 40 records" test "$(stat -c %s "$work/nominal.ermds")" -eq $((48 + 40 * 12304))
 "$bin" dataset --frames 40 --seed 2 --out "$work/again.ermds" 2>/dev/null >/dev/null
 check "dataset repeats for a seed" cmp -s "$work/nominal.ermds" "$work/again.ermds"
+check "plot" "$bin" plot --file "$scenarios/scenario_6.json" --responder random --seed 4 --out "$work/plot.png"
+check "plot is a PNG" bash -c "head -c 8 '$work/plot.png' | od -An -tx1 | grep -q '89 50 4e 47 0d 0a 1a 0a'"
 check "help" "$bin" --help
 
 echo "$passes passed, $failures failed"

@@ -7,5 +7,6 @@ int render_command(int argc, const char* const* argv);         // one camera fra
 int contact_sheet_command(int argc, const char* const* argv);  // the nine scenarios in one picture
 int scenario_command(int argc, const char* const* argv);       // one run in-process, its outcome
 int dataset_command(int argc, const char* const* argv);        // nominal driving frames for training
+int plot_command(int argc, const char* const* argv);           // one run drawn from above
 
 }  // namespace erm::sim_tool

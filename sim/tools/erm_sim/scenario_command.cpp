@@ -1,39 +1,21 @@
-// erm-sim scenario: one run of a scenario in-process. The autopilot drives; with the random
-// responder, from the manual trigger distance on, a uniformly random action is applied at
-// each of the next 30 ticks (METHOD.md section 7's baseline), then the autopilot drives again.
+// erm-sim scenario: one run of a scenario in-process: the autopilot alone, or with the random
+// baseline from the manual trigger distance on (random_responder.hpp).
 
 #include <iostream>
 #include <limits>
 #include <string>
 
-#include "hal/base/split_mix.hpp"
 #include "runtime/cli/args.hpp"
 #include "runtime/cli/json_writer.hpp"
 #include "sim/episode/episode.hpp"
 #include "sim/episode/run.hpp"
 #include "sim/scenario/scenario.hpp"
 #include "sim/tools/erm_sim/commands.hpp"
+#include "sim/tools/erm_sim/random_responder.hpp"
 #include "sim/world/town_map.hpp"
 
 namespace erm::sim_tool {
 namespace {
-
-constexpr std::uint32_t kResponseTicks = 30;
-
-// The random baseline as a controller: latches the trigger, then draws 30 actions.
-struct RandomAtTrigger {
-  double trigger_m;
-  base::SplitMix64 rng;
-  std::uint32_t responded = 0;
-
-  sim::Command operator()(const sim::Episode& episode, sim::Autopilot& autopilot) {
-    const bool triggered = responded > 0 || episode.obstacle_distance().along_lane_m <= trigger_m;
-    if (!triggered || responded >= kResponseTicks) return sim::autopilot_only(episode, autopilot);
-    ++responded;
-    const double a1 = rng.uniform();
-    return {hal::Action{a1, rng.uniform()}, sim::Driver::responder};
-  }
-};
 
 void print_json(const sim::Scenario& s, const std::string& responder, std::uint64_t seed, const sim::Outcome& o) {
   cli::JsonWriter json(std::cout);
@@ -78,7 +60,7 @@ int scenario_command(int argc, const char* const* argv) {
       responder == "none"
           ? sim::run_scenario(sim::nominal_town(), scenario, d)
           : sim::run_scenario(sim::nominal_town(), scenario, d,
-                              RandomAtTrigger{scenario.manual_trigger_distance_m, base::SplitMix64(seed), 0});
+                              random_at_trigger(scenario.manual_trigger_distance_m, seed));
   const sim::Outcome& o = run.outcome;
   if (args.given("json")) {
     print_json(scenario, responder, seed, o);
