@@ -9,14 +9,13 @@
 #include <string>
 #include <vector>
 
-#include "hal/base/split_mix.hpp"
 #include "runtime/cli/args.hpp"
 #include "runtime/cli/png_io.hpp"
 #include "sim/episode/episode.hpp"
 #include "sim/episode/run.hpp"
 #include "sim/scenario/scenario.hpp"
 #include "sim/tools/erm_sim/commands.hpp"
-#include "sim/tools/erm_sim/random_responder.hpp"
+#include "sim/tools/erm_sim/scenario_run.hpp"
 #include "sim/world/town_map.hpp"
 
 namespace erm::sim_tool {
@@ -30,24 +29,17 @@ cli::Rgb rgb(const sim::Rgb& c) { return {c.r, c.g, c.b}; }
 
 int plot_command(int argc, const char* const* argv) {
   cli::Args args("erm-sim plot", "Runs one scenario and draws it from above as a PNG.");
-  args.required("file", "FILE", "scenario file")
-      .option("responder", "NAME", "none (the autopilot alone) | random", "none")
-      .option("seed", "S", "seed of the scenario draw and of the random responder", "1")
-      .option("px-per-m", "K", "picture scale, pixels per metre", "8")
-      .required("out", "PNG", "output file");
+  declare_run_options(args);
+  args.option("px-per-m", "K", "picture scale, pixels per metre", "8").required("out", "PNG", "output file");
   if (!args.parse(argc, argv, 2)) return 0;
-  const std::string responder = args.get("responder");
-  if (responder != "none" && responder != "random") {
-    throw cli::UsageError("--responder: expected none or random, got '" + responder + "'");
-  }
-  const sim::Scenario scenario = sim::load_scenario(args.get("file"));
-  const auto seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
   const double px_per_m = static_cast<double>(args.get_int("px-per-m", 1, 50));
+  const ScenarioRun scenario_run = run_from_options(args);
+  const sim::Scenario& scenario = scenario_run.scenario;
+  const sim::RunResult& run = scenario_run.result;
+  const sim::ScenarioDraw& d = scenario_run.draw;
+  const std::string& responder = scenario_run.responder;
+  const std::uint64_t seed = scenario_run.seed;
   const sim::TownMap& map = sim::nominal_town();
-  const sim::ScenarioDraw d = sim::draw(scenario, seed, 0);
-  const sim::RunResult run =
-      responder == "none" ? sim::run_scenario(map, scenario, d)
-                          : sim::run_scenario(map, scenario, d, random_at_trigger(scenario.manual_trigger_distance_m, seed));
 
   // The window: the path and the obstacle's location, plus a margin.
   double x_lo = 1e300, x_hi = -1e300, y_lo = 1e300, y_hi = -1e300;

@@ -1,5 +1,5 @@
 // erm-sim scenario: one run of a scenario in-process: the autopilot alone, or with the random
-// baseline from the manual trigger distance on (random_responder.hpp).
+// baseline from the manual trigger distance on (scenario_run.hpp).
 
 #include <iostream>
 #include <limits>
@@ -11,7 +11,7 @@
 #include "sim/episode/run.hpp"
 #include "sim/scenario/scenario.hpp"
 #include "sim/tools/erm_sim/commands.hpp"
-#include "sim/tools/erm_sim/random_responder.hpp"
+#include "sim/tools/erm_sim/scenario_run.hpp"
 #include "sim/world/town_map.hpp"
 
 namespace erm::sim_tool {
@@ -44,24 +44,14 @@ void print_json(const sim::Scenario& s, const std::string& responder, std::uint6
 
 int scenario_command(int argc, const char* const* argv) {
   cli::Args args("erm-sim scenario", "Runs one scenario in-process and prints its outcome.");
-  args.required("file", "FILE", "scenario file")
-      .option("responder", "NAME", "none (the autopilot alone) | random", "none")
-      .option("seed", "S", "seed of the scenario draw and of the random responder", "1")
-      .flag("json", "print JSON");
+  declare_run_options(args);
+  args.flag("json", "print JSON");
   if (!args.parse(argc, argv, 2)) return 0;
-  const std::string responder = args.get("responder");
-  if (responder != "none" && responder != "random") {
-    throw cli::UsageError("--responder: expected none or random, got '" + responder + "'");
-  }
-  const sim::Scenario scenario = sim::load_scenario(args.get("file"));
-  const auto seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
-  const sim::ScenarioDraw d = sim::draw(scenario, seed, 0);
-  const sim::RunResult run =
-      responder == "none"
-          ? sim::run_scenario(sim::nominal_town(), scenario, d)
-          : sim::run_scenario(sim::nominal_town(), scenario, d,
-                              random_at_trigger(scenario.manual_trigger_distance_m, seed));
-  const sim::Outcome& o = run.outcome;
+  const ScenarioRun run = run_from_options(args);
+  const sim::Scenario& scenario = run.scenario;
+  const std::string& responder = run.responder;
+  const std::uint64_t seed = run.seed;
+  const sim::Outcome& o = run.result.outcome;
   if (args.given("json")) {
     print_json(scenario, responder, seed, o);
     return 0;
