@@ -43,6 +43,8 @@ erm_unit_test(erm_test_episode SOURCES unit/test_episode.cpp LIBS erm_episode)
 target_compile_definitions(erm_test_episode PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
 erm_unit_test(erm_test_dataset SOURCES unit/test_dataset.cpp LIBS erm_dataset)
 erm_unit_test(erm_test_render SOURCES unit/test_render.cpp LIBS erm_render erm_vehicle)
+erm_unit_test(erm_test_vae_layers SOURCES unit/test_vae_layers.cpp LIBS erm_vae)
+erm_unit_test(erm_test_vae_model SOURCES unit/test_vae_model.cpp LIBS erm_vae erm_detection)
 
 add_subdirectory(bench)
 add_subdirectory(cli)

@@ -25,3 +25,21 @@ function(erm_target_defaults target)
     $<$<BOOL:${ERM_SANITIZE}>:-Wno-maybe-uninitialized>
     $<$<BOOL:${ERM_WERROR}>:-Werror>)
 endfunction()
+
+# The VAE's float GEMMs are the host's heaviest work (training): on the host they use every SIMD
+# extension the build machine has (AVX2/AVX-512 through Eigen). Off when cross-compiling: the
+# ECU toolchain file sets its own -mcpu.
+if(CMAKE_CROSSCOMPILING)
+  set(erm_native_default OFF)
+else()
+  set(erm_native_default ON)
+endif()
+option(ERM_NATIVE_SIMD "Compile the VAE's float kernels for the build machine's CPU (-march=native)" ${erm_native_default})
+
+function(erm_host_simd target)
+  if(ERM_NATIVE_SIMD)
+    # GCC 12 reports its own AVX-512 intrinsics (_mm256_undefined_pd's self-initialisation,
+    # inlined into Eigen's GEMM) as "may be used uninitialized"; nothing of ours is involved.
+    target_compile_options(${target} PRIVATE -march=native -Wno-maybe-uninitialized)
+  endif()
+endfunction()
