@@ -1,2 +1,3 @@
 add_subdirectory(cli)
+add_subdirectory(model_io)
 add_subdirectory(tools)
