@@ -35,6 +35,16 @@ std::string format_shape(const Shape& shape) {
 
 namespace {
 
+// "[begin, end]", for messages.
+std::string interval(std::uint64_t begin, std::uint64_t end) {
+  std::string out = "[";
+  out += std::to_string(begin);
+  out += ", ";
+  out += std::to_string(end);
+  out += ']';
+  return out;
+}
+
 // Internally every check throws InputError; parse_safetensors turns it into the Outcome.
 [[noreturn]] void fail(const std::string& source, const std::string& problem) {
   throw InputError(source + ": " + problem);
@@ -77,7 +87,7 @@ TensorInfo parse_tensor(const std::string& name, const JsonField& field, std::ui
   const auto max = std::numeric_limits<std::int64_t>::max();
   const auto begin = static_cast<std::uint64_t>(offsets.index(0).integer_in(0, max));
   const auto end = static_cast<std::uint64_t>(offsets.index(1).integer_in(0, max));
-  const std::string range = "[" + std::to_string(begin) + ", " + std::to_string(end) + "]";
+  const std::string range = interval(begin, end);
   if (end < begin) offsets.fail(range + ": end is before begin");
   if (end > data_size) {
     offsets.fail(range + ": end " + std::to_string(end) + " is beyond the " + std::to_string(data_size) +
@@ -114,7 +124,7 @@ void check_coverage(const std::string& source, std::vector<TensorInfo>& tensors,
   std::uint64_t covered = 0;
   const TensorInfo* previous = nullptr;
   for (const auto& t : tensors) {
-    const std::string range = "[" + std::to_string(t.offset) + ", " + std::to_string(t.offset + t.size) + "]";
+    const std::string range = interval(t.offset, t.offset + t.size);
     if (t.offset < covered) {
       fail(source, tensor_label(t.name) + ": data_offsets: " + range + " overlaps " + tensor_label(previous->name) + " [" +
                        std::to_string(previous->offset) + ", " + std::to_string(covered) + "]");

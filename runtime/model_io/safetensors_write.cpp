@@ -93,10 +93,16 @@ std::string header_json(const std::vector<const TensorView*>& order, const Metad
     json += ":{\"dtype\":\"";
     json += dtype_name(t->dtype);
     json += "\",\"shape\":[";
-    for (std::size_t i = 0; i < t->shape.size(); ++i) json += (i ? "," : "") + std::to_string(t->shape[i]);
-    json += "],\"data_offsets\":[" + std::to_string(offset) + ",";
+    for (std::size_t i = 0; i < t->shape.size(); ++i) {
+      if (i > 0) json += ',';
+      json += std::to_string(t->shape[i]);
+    }
+    json += "],\"data_offsets\":[";
+    json += std::to_string(offset);
+    json += ',';
     offset += t->bytes.size();
-    json += std::to_string(offset) + "]}";
+    json += std::to_string(offset);
+    json += "]}";
   }
   json += '}';
   return json;

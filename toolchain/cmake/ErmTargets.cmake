@@ -23,6 +23,9 @@ function(erm_target_defaults target)
     # uninitialized" reports inside libstdc++ (std::function, <regex>); the sanitizers
     # themselves check that property at run time.
     $<$<BOOL:${ERM_SANITIZE}>:-Wno-maybe-uninitialized>
+    # GCC 12 at -O3 reports impossible memcpy overlaps inside std::string's operator+ (GCC bug
+    # 105329); fixed in GCC 13.
+    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>
     $<$<BOOL:${ERM_WERROR}>:-Werror>)
 endfunction()
 
