@@ -44,6 +44,8 @@ class VaeTrainer {
   const std::vector<float>& parameters() const noexcept { return params_; }
   Adam& optimiser() noexcept { return adam_; }
   const TrainerConfig& config() const noexcept { return config_; }
+  // Restarts the latent noise (e.g. per epoch, so a resumed run draws what the original would).
+  void reseed_noise(std::uint64_t seed) noexcept { noise_rng_ = base::SplitMix64(seed); }
 
  private:
   struct Worker {

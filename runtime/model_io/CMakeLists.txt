@@ -3,3 +3,8 @@
 add_library(erm_safetensors STATIC dtype.cpp safetensors_read.cpp safetensors_write.cpp)
 erm_target_defaults(erm_safetensors)
 target_link_libraries(erm_safetensors PUBLIC erm_cli)
+
+# The VAE's parameters (and training checkpoints) in safetensors under the PyTorch port's names.
+add_library(erm_vae_file STATIC vae_file.cpp)
+erm_target_defaults(erm_vae_file)
+target_link_libraries(erm_vae_file PUBLIC erm_safetensors erm_vae)

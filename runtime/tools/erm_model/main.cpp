@@ -1,4 +1,4 @@
-// erm-model: prepares what the firmware loads (detection thresholds now; models as they arrive).
+// erm-model: prepares what the firmware loads (the VAE and its detection thresholds).
 
 #include "runtime/cli/subcommands.hpp"
 #include "runtime/tools/erm_model/commands.hpp"
@@ -8,8 +8,10 @@ int main(int argc, char** argv) {
       {"calibrate", erm::tools::calibrate_command, "fit nominal errors, print the threshold ULe"},
       {"detect", erm::tools::detect_command, "run the emergency detector over an error series"},
       {"sample", erm::tools::sample_command, "draw synthetic errors from a distribution"},
+      {"train", erm::tools::train_command, "train the VAE on nominal frames (erm-sim dataset)"},
+      {"infer", erm::tools::infer_command, "one PNG through the VAE: e_t and the reconstruction"},
   };
   return erm::cli::run_subcommands(
-      "erm-model", "Prepares what the firmware loads: detection thresholds now; models as they arrive.",
+      "erm-model", "Prepares what the firmware loads: the VAE and its detection thresholds.",
       kCommands, argc, argv);
 }
