@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# erm-model train and infer end to end on a tiny dataset from erm-sim: the files a run leaves
+# (model, checkpoint, card), resume, inference on a rendered frame, and one-line errors for
+# bad options, datasets, images and models.
+# usage: test_erm_model_vae.sh ERM_MODEL_DIR ERM_SIM_DIR SCENARIO_DIR
+set -u
+model_bin="$1/erm-model"
+sim_bin="$2/erm-sim"
+scenarios="$3"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+
+check() {  # check DESCRIPTION COMMAND...: the command must succeed
+  local what="$1"
+  shift
+  if "$@"; then passes=$((passes + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
+}
+# expect_error CODE PATTERN -- command...: exit status CODE, one line on stderr matching PATTERN.
+expect_error() {
+  local code="$1" pattern="$2"
+  shift 3
+  local err status
+  err=$("$@" 2>&1 >/dev/null)
+  status=$?
+  if [ "$status" -ne "$code" ] || ! grep -qE -- "$pattern" <<<"$err" || [ "$(wc -l <<<"$err")" -ne 1 ]; then
+    echo "FAIL: $* -> exit $status (want $code), stderr:"
+    echo "$err" | head -n 5
+    failures=$((failures + 1))
+  else
+    passes=$((passes + 1))
+  fi
+}
+
+"$sim_bin" dataset --frames 80 --out "$work/ds.bin" --seed 4 >/dev/null 2>&1
+check "dataset written" test -s "$work/ds.bin"
+
+# One epoch: model, checkpoint and card appear; the JSON has the epoch's validation error.
+out=$("$model_bin" train --dataset "$work/ds.bin" --out "$work/m.safetensors" --epochs 1 --batch 8 \
+  --validation 0.25 --revision abc123 --json 2>"$work/train.log")
+check "train exits 0" test $? -eq 0
+check "train JSON has validation_mse" grep -qE '"validation_mse": [0-9]' <<<"$out"
+check "model written" test -s "$work/m.safetensors"
+check "checkpoint written" test -s "$work/m.ckpt.safetensors"
+check "card names the revision and frames" grep -q '"git_revision": "abc123"' "$work/m.card.json"
+check "card counts validation frames" grep -q '"validation_frames": 20' "$work/m.card.json"
+check "progress bar on stderr" grep -q 'epoch 1/1 \[####################\] 100%' "$work/train.log"
+
+# Resume to two epochs: only epoch 2 runs, and the card now says 2.
+"$model_bin" train --dataset "$work/ds.bin" --out "$work/m.safetensors" --epochs 2 --batch 8 \
+  --validation 0.25 --resume "$work/m.ckpt.safetensors" 2>"$work/resume.log"
+check "resume runs epoch 2 only" grep -q 'epochs 2\.\.2' "$work/resume.log"
+check "card after resume" grep -q '"epochs": 2' "$work/m.card.json"
+expect_error 2 'epochs: 2 are already done' -- "$model_bin" train --dataset "$work/ds.bin" --out "$work/m2.safetensors" \
+  --epochs 2 --batch 8 --resume "$work/m.ckpt.safetensors"
+
+# Inference on a rendered camera frame.
+"$sim_bin" render --scenario "$scenarios/scenario_1.json" --out "$work/frame.png" >/dev/null
+out=$("$model_bin" infer --model "$work/m.safetensors" --image "$work/frame.png" --out "$work/recon.png" --json)
+check "infer JSON has error" grep -qE '"error": [0-9]' <<<"$out"
+check "reconstruction written" test -s "$work/recon.png"
+check "text output" grep -qE '^e_t [0-9]' <<<"$("$model_bin" infer --model "$work/m.safetensors" --image "$work/frame.png")"
+
+# Bad input: one line each, naming what is wrong.
+"$sim_bin" render --scenario "$scenarios/scenario_1.json" --scale 2 --out "$work/big.png" >/dev/null
+expect_error 1 'big\.png: 128x128 pixels; the VAE reads 64x64' -- "$model_bin" infer --model "$work/m.safetensors" --image "$work/big.png"
+head -c 5000 "$work/m.safetensors" >"$work/cut.safetensors"
+expect_error 1 'cut\.safetensors' -- "$model_bin" infer --model "$work/cut.safetensors" --image "$work/frame.png"
+expect_error 1 'm\.ckpt\.safetensors: tensor .optimizer\.adam\.' -- "$model_bin" infer --model "$work/m.ckpt.safetensors" --image "$work/frame.png"
+expect_error 2 'lr: must be > 0, got -1' -- "$model_bin" train --dataset "$work/ds.bin" --out "$work/x.safetensors" --lr -1
+expect_error 2 'validation: must be in \[0, 1\), got 1' -- "$model_bin" train --dataset "$work/ds.bin" --out "$work/x.safetensors" --validation 1
+expect_error 1 'missing\.bin' -- "$model_bin" train --dataset "$work/missing.bin" --out "$work/x.safetensors"
+expect_error 1 'fewer than one batch of 32' -- "$model_bin" train --dataset "$work/ds.bin" --out "$work/x.safetensors" --max-frames 20
+cp "$work/ds.bin" "$work/flipped.bin"
+printf '\x55' | dd of="$work/flipped.bin" bs=1 seek=5000 conv=notrunc 2>/dev/null
+expect_error 1 'flipped\.bin: .*(CRC|checksum)' -- "$model_bin" train --dataset "$work/flipped.bin" --out "$work/x.safetensors"
+check "no model left by failed runs" test ! -e "$work/x.safetensors"
+
+echo "$passes passed, $failures failed"
+[ "$failures" -eq 0 ]
