@@ -47,6 +47,7 @@ erm_unit_test(erm_test_vae_layers SOURCES unit/test_vae_layers.cpp LIBS erm_vae)
 erm_unit_test(erm_test_vae_model SOURCES unit/test_vae_model.cpp LIBS erm_vae erm_detection)
 erm_unit_test(erm_test_safetensors SOURCES unit/test_safetensors.cpp LIBS erm_safetensors)
 erm_unit_test(erm_test_vae_file SOURCES unit/test_vae_file.cpp LIBS erm_vae_file)
+erm_unit_test(erm_test_int8 SOURCES unit/test_int8.cpp LIBS erm_int8 erm_int8_quantizer erm_vae)
 
 add_subdirectory(bench)
 add_subdirectory(cli)

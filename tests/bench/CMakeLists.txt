@@ -4,7 +4,7 @@ add_executable(erm-bench main.cpp report.cpp bench_detect.cpp bench_bo.cpp bench
 erm_target_defaults(erm-bench)
 # The VAE baseline GEMM must use the same SIMD as the VAE it is compared with.
 erm_host_simd(erm-bench)
-target_link_libraries(erm-bench PRIVATE erm_cli erm_alloc_counter erm_detection erm_bo erm_acquisition_reference erm_episode erm_render erm_vae Eigen3::Eigen)
+target_link_libraries(erm-bench PRIVATE erm_cli erm_alloc_counter erm_detection erm_bo erm_acquisition_reference erm_episode erm_render erm_vae erm_int8 erm_int8_quantizer Eigen3::Eigen)
 
 # bench-smoke: each benchmark runs briefly and must produce its JSON (no timing is asserted).
 add_test(NAME bench_smoke_detect COMMAND erm-bench detect --samples 200 --json)

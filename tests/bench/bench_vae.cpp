@@ -1,6 +1,7 @@
-// erm-bench vae: float inference of the VAE on one frame (encode + decode + e_t), single
-// thread, against a baseline measured in the same run: one plain Eigen GEMM with the same
-// multiply-accumulate count, i.e. what this machine's float GEMM achieves at a friendly shape.
+// erm-bench vae: VAE inference on one frame (encode + decode + e_t), single thread: int8 with
+// the best kernel this CPU runs, int8 with the scalar reference, and float; plus one plain
+// Eigen GEMM with the same multiply-accumulate count, i.e. what this machine's float GEMM
+// achieves at a friendly shape. Ratios are between figures of the same run.
 //
 // erm-bench train: training throughput (forward, backward, Adam) in images per second with
 // the trainer's threads, against the same with one thread.
@@ -8,6 +9,8 @@
 #include <Eigen/Core>
 #include <memory>
 
+#include "algorithms/int8/int8_vae.hpp"
+#include "algorithms/int8/quantizer.hpp"
 #include "algorithms/vae/float_vae.hpp"
 #include "algorithms/vae/parameters.hpp"
 #include "algorithms/vae/vae_trainer.hpp"
@@ -41,7 +44,7 @@ std::vector<hal::Image> frames(std::size_t count) {
 }  // namespace
 
 int vae_bench(int argc, const char* const* argv) {
-  cli::Args args("erm-bench vae", "Times float VAE inference on one frame (encode, decode, e_t), one thread.");
+  cli::Args args("erm-bench vae", "Times VAE inference on one frame (encode, decode, e_t), one thread: int8 and float.");
   args.option("samples", "N", "timed frames", "300").option("warmup", "N", "untimed frames first", "20")
       .flag("json", "print JSON");
   if (!args.parse(argc, argv, 2)) return 0;
@@ -61,6 +64,23 @@ int vae_bench(int argc, const char* const* argv) {
     allocs = static_cast<double>(scope.allocations()) / 20.0;
   }
 
+  std::vector<const unsigned char*> calibration;
+  for (const auto& f : input) calibration.push_back(f.pixels.data());
+  const int8::Int8Model quantized = int8::quantize(model->parameters(), calibration).model;
+  auto fast = std::make_unique<int8::Int8Vae>(quantized);
+  auto reference = std::make_unique<int8::Int8Vae>(quantized, int8::KernelIsa::reference);
+  const auto int8_us = time_us([&] { sink = fast->reconstruction_error(input[next++ % 8]).value(); }, plan);
+  TimingPlan reference_plan = plan;
+  reference_plan.samples = std::max<std::size_t>(5, plan.samples / 20);
+  reference_plan.warmup_calls = 1;
+  const auto reference_us = time_us([&] { sink = reference->reconstruction_error(input[next++ % 8]).value(); }, reference_plan);
+  double int8_allocs = 0.0;
+  {
+    test::AllocationScope scope;
+    for (int k = 0; k < 20; ++k) sink = fast->reconstruction_error(input[next++ % 8]).value();
+    int8_allocs = static_cast<double>(scope.allocations()) / 20.0;
+  }
+
   // Baseline: C (256 x 256) = A (256 x K) B (K x 256) with K chosen for the VAE's MAC count.
   constexpr std::size_t kMacs = vae::total_macs();
   const Eigen::Index k = static_cast<Eigen::Index>(kMacs / (256 * 256));
@@ -73,16 +93,25 @@ int vae_bench(int argc, const char* const* argv) {
     return cli::summarize(std::move(us));
   };
   const auto f = to_ms(float_ms);
+  const auto i8 = to_ms(int8_us);
+  const auto ref = to_ms(reference_us);
   const auto g = to_ms(gemm_us);
   const double macs = static_cast<double>(kMacs);
   Report report("vae");
+  report.add_timing("int8_ms", i8, "int8 encode + decode + e_t, kernel " + std::string(int8::to_string(fast->isa())) + ", ms");
+  report.add_timing("int8_reference_ms", ref, "int8 with the scalar reference kernel, ms");
   report.add_timing("float_ms", f, "float encode + decode + e_t, ms");
   report.add_timing("baseline_gemm_ms", g, "one Eigen GEMM with the same MAC count, ms");
   report.add("macs", macs, "multiply-accumulates per frame");
+  report.add("int8_gops", 2.0 * macs / (i8.median * 1e6), "at the median, 2 ops per MAC");
   report.add("float_gops", 2.0 * macs / (f.median * 1e6), "at the median, 2 ops per MAC");
+  report.add("int8_speedup_vs_float_p50", f.median / i8.median, "float median / int8 median (target >= 3)");
+  report.add("int8_speedup_vs_reference_p50", ref.median / i8.median, "reference-kernel median / int8 median");
+  report.add("int8_allocs_per_frame", int8_allocs, "heap allocations per int8 inference");
+  report.add("target_int8_ms_p50", 0.4, "issue target: int8 median <= 0.4 ms");
   report.add("baseline_gemm_gops", 2.0 * macs / (g.median * 1e6), "the GEMM's, same run");
   report.add("float_vs_gemm_p50", g.median / f.median, "baseline median / float median (1 = GEMM speed)");
-  report.add("allocs_per_frame", allocs, "heap allocations per inference");
+  report.add("float_allocs_per_frame", allocs, "heap allocations per float inference");
   report.add("samples", static_cast<double>(plan.samples));
   report.print(args.given("json"));
   return 0;

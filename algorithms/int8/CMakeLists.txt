@@ -1,0 +1,20 @@
+# The VAE in int8 (TFLite's scheme): the model and its arithmetic, the quantiser (float model +
+# calibration frames -> int8 model), the deployable blob, and the inference kernels.
+set(erm_int8_sources int8_model.cpp int8_vae.cpp gemm_reference.cpp gemm_dispatch.cpp)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/model_blob.cpp)
+  list(APPEND erm_int8_sources model_blob.cpp)
+endif()
+add_library(erm_int8 STATIC ${erm_int8_sources})
+erm_target_defaults(erm_int8)
+target_link_libraries(erm_int8 PUBLIC erm_base erm_hal_types PRIVATE erm_detection)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  # Per-file ISA flags: the dispatcher picks at run time, so the library runs on any x86-64.
+  target_sources(erm_int8 PRIVATE gemm_avx2.cpp gemm_avx512_vnni.cpp)
+  set_source_files_properties(gemm_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(gemm_avx512_vnni.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512vnni")
+endif()
+
+# The quantiser runs the float network: host-side, separate from what the firmware links.
+add_library(erm_int8_quantizer STATIC quantizer.cpp)
+erm_target_defaults(erm_int8_quantizer)
+target_link_libraries(erm_int8_quantizer PUBLIC erm_int8 PRIVATE erm_vae)
