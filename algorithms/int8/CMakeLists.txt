@@ -1,6 +1,6 @@
 # The VAE in int8 (TFLite's scheme): the model and its arithmetic, the quantiser (float model +
 # calibration frames -> int8 model), the deployable blob, and the inference kernels.
-set(erm_int8_sources int8_model.cpp int8_vae.cpp gemm_reference.cpp gemm_dispatch.cpp)
+set(erm_int8_sources int8_model.cpp int8_vae.cpp epilogue.cpp gemm_reference.cpp gemm_dispatch.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/model_blob.cpp)
   list(APPEND erm_int8_sources model_blob.cpp)
 endif()

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "algorithms/detection/reconstruction_error.hpp"
+#include "algorithms/int8/epilogue.hpp"
 
 namespace erm::int8 {
 namespace {
@@ -76,6 +77,7 @@ void Int8Vae::prepare(std::size_t layer) {
     biases_.insert(biases_.end(), q.bias.begin(), q.bias.end());
     p.tap_correction = biases_.size();
     for (const std::int32_t s : column_sums) biases_.push_back(-input_offset * s);
+    p.has_tap_correction = input_offset != 0;  // inputs after a ReLU have zero point -128: none
   } else {
     for (std::size_t c = 0; c < column_sums.size(); ++c) biases_.push_back(q.bias[c] - input_offset * column_sums[c]);
   }
@@ -86,10 +88,8 @@ void Int8Vae::prepare(std::size_t layer) {
 void Int8Vae::requantize_row(std::size_t layer, std::size_t channel_count, const std::int32_t* acc,
                              std::uint8_t* out) noexcept {
   const Prepared& p = prepared_[layer];
-  const std::int32_t* bias = biases_.data() + p.bias;
-  const QuantizedMultiplier* m = model_.layers[layer].multipliers.data();
-  for (std::size_t c = 0; c < channel_count; ++c)
-    out[c] = static_cast<std::uint8_t>(requantize(acc[c] + bias[c], m[c], p.output_zero_point, p.lo, 127) + 128);
+  requantize_channels(acc, biases_.data() + p.bias, model_.layers[layer].multipliers.data(), p.output_zero_point, p.lo,
+                      channel_count, out);
 }
 
 void Int8Vae::run_conv(std::size_t layer, const std::uint8_t* in, std::uint8_t* out) noexcept {
@@ -122,12 +122,13 @@ void Int8Vae::run_deconv(std::size_t layer, const std::uint8_t* in, std::uint8_t
   const vae::ConvLayer& g = kLayers[layer].conv;
   const Prepared& p = prepared_[layer];
   const std::size_t channels = sz(g.out_channels), taps = sz(p.gemm_cols);
-  const std::int32_t* correction = biases_.data() + p.tap_correction;
   std::memset(accumulators_.data(), 0, sizeof(std::int32_t) * kLayers[layer].output_count());
   for (int iy = 0; iy < g.in_size; ++iy) {
     // One input row: D[ix][(ky, kx, o)] for every pixel of the row and every tap.
     kernel_->gemm(in + sz(iy * g.in_size) * sz(g.in_channels), sz(g.in_channels), weights_.data() + p.weights,
                   g.in_size, p.gemm_cols, p.gemm_depth, products_.data(), taps);
+    if (p.has_tap_correction)
+      for (int ix = 0; ix < g.in_size; ++ix) accumulate(biases_.data() + p.tap_correction, taps, products_.data() + sz(ix) * taps);
     for (int ix = 0; ix < g.in_size; ++ix) {
       const std::int32_t* d = products_.data() + sz(ix) * taps;
       for (int ky = 0; ky < g.kernel; ++ky)
@@ -135,7 +136,7 @@ void Int8Vae::run_deconv(std::size_t layer, const std::uint8_t* in, std::uint8_t
           const std::size_t tap = sz(ky * g.kernel + kx) * channels;
           std::int32_t* acc = accumulators_.data() +
                               (sz(g.stride * iy + ky) * sz(g.out_size) + sz(g.stride * ix + kx)) * channels;
-          for (std::size_t o = 0; o < channels; ++o) acc[o] += d[tap + o] + correction[tap + o];
+          accumulate(d + tap, channels, acc);
         }
     }
   }
