@@ -13,6 +13,10 @@ packages=(
   libnlopt-cxx-dev  # bounded optimisation (MLE fits, reference maximiser)
   catch2            # Catch2 v2 test framework
   libpng-dev        # PNG output of figures and camera frames
+  clang             # libFuzzer (tests/fuzz/run_fuzz.sh): clang 14
+  libclang-rt-dev   # libFuzzer's and the sanitizers' runtimes (only recommended by clang)
+  g++-aarch64-linux-gnu  # the ECU's cross compiler (tests/cross: the NEON kernels)
+  qemu-user         # runs the aarch64 tests on this x86-64 host
 )
 
 missing=()

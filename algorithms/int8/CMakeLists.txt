@@ -1,10 +1,6 @@
 # The VAE in int8 (TFLite's scheme): the model and its arithmetic, the quantiser (float model +
 # calibration frames -> int8 model), the deployable blob, and the inference kernels.
-set(erm_int8_sources int8_model.cpp int8_vae.cpp epilogue.cpp gemm_reference.cpp gemm_dispatch.cpp)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/model_blob.cpp)
-  list(APPEND erm_int8_sources model_blob.cpp)
-endif()
-add_library(erm_int8 STATIC ${erm_int8_sources})
+add_library(erm_int8 STATIC int8_model.cpp model_blob.cpp int8_vae.cpp epilogue.cpp gemm_reference.cpp gemm_dispatch.cpp)
 erm_target_defaults(erm_int8)
 target_link_libraries(erm_int8 PUBLIC erm_base erm_hal_types PRIVATE erm_detection)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
@@ -12,6 +8,9 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_sources(erm_int8 PRIVATE gemm_avx2.cpp gemm_avx512_vnni.cpp)
   set_source_files_properties(gemm_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
   set_source_files_properties(gemm_avx512_vnni.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512vnni")
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64|arm64")
+  # The dot-product kernel enables +dotprod per function; the dispatcher checks HWCAP_ASIMDDP.
+  target_sources(erm_int8 PRIVATE gemm_neon.cpp)
 endif()
 
 # The quantiser runs the float network: host-side, separate from what the firmware links.

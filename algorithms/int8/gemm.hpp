@@ -41,6 +41,10 @@ const GemmKernel& reference_kernel() noexcept;
 #if defined(__x86_64__)
 const GemmKernel& avx2_kernel() noexcept;
 const GemmKernel& avx512_vnni_kernel() noexcept;
+#elif defined(__aarch64__)
+const GemmKernel& neon_kernel() noexcept;
+const GemmKernel& neon_dotprod_kernel() noexcept;
+bool cpu_has_dotprod() noexcept;
 #endif
 
 }  // namespace erm::int8

@@ -22,6 +22,9 @@ bool isa_supported(KernelIsa isa) noexcept {
     case KernelIsa::avx512_vnni:
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
              __builtin_cpu_supports("avx512vnni");
+#elif defined(__aarch64__)
+    case KernelIsa::neon: return true;  // Advanced SIMD is mandatory on aarch64
+    case KernelIsa::neon_dotprod: return cpu_has_dotprod();
 #endif
     default: return false;
   }
@@ -38,6 +41,9 @@ const GemmKernel& gemm_kernel(KernelIsa isa) noexcept {
 #if defined(__x86_64__)
     case KernelIsa::avx2: return avx2_kernel();
     case KernelIsa::avx512_vnni: return avx512_vnni_kernel();
+#elif defined(__aarch64__)
+    case KernelIsa::neon: return neon_kernel();
+    case KernelIsa::neon_dotprod: return neon_dotprod_kernel();
 #endif
     default: return reference_kernel();
   }

@@ -174,7 +174,8 @@ TEST_CASE("every GEMM kernel is bit-exact with the reference", "[int8][gemm]") {
 TEST_CASE("the int8 network equals a naive integer implementation bit for bit, on every kernel", "[int8]") {
   const Int8Model& model = quantized_untrained().model;
   const auto frames = test_frames(3, 11);
-  for (const KernelIsa isa : {KernelIsa::reference, KernelIsa::avx2, KernelIsa::avx512_vnni}) {
+  for (const KernelIsa isa :
+       {KernelIsa::reference, KernelIsa::avx2, KernelIsa::avx512_vnni, KernelIsa::neon, KernelIsa::neon_dotprod}) {
     if (!isa_supported(isa)) continue;
     INFO(to_string(isa));
     auto vae_int8 = std::make_unique<Int8Vae>(model, isa);

@@ -1,0 +1,189 @@
+// aarch64 NEON. NEON multiplies signed by signed (sdot) or unsigned by unsigned (udot), not
+// unsigned by signed, so the activations are shifted to int8 on load (a - 128, an XOR of the
+// top bit) and each column's weight sum restores the offset: sum a w = sum (a - 128) w + 128 sum w.
+// The column sums lead the packed buffer.
+//
+//   neon           vmull_s8 (int8 x int8 -> int16, exact: |product| <= 16,384) and vpadalq_s16
+//                  (pairwise into int32); plain [cols][depth] weights; one dot product per
+//                  (row, col), summed across lanes at the end.
+//   neon-dotprod   sdot (ARMv8.2 dot product: 4 int8 products into an int32 lane): weights
+//                  packed in panels of 4 columns, each depth quad of a panel one 16-byte vector
+//                  ([col][k % 4]), so vdotq_laneq_s32 with one 4-byte activation quad updates 4
+//                  columns at once; 4 rows x 4 panels of accumulators.
+#include <arm_neon.h>
+#include <sys/auxv.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "algorithms/int8/gemm.hpp"
+
+#ifndef HWCAP_ASIMDDP
+#define HWCAP_ASIMDDP (1 << 20)
+#endif
+
+namespace erm::int8 {
+namespace {
+
+std::size_t sums_bytes(int cols) noexcept { return static_cast<std::size_t>(cols) * sizeof(std::int32_t); }
+
+void write_column_sums(const std::int8_t* b, int cols, int depth, std::int8_t* out) noexcept {
+  for (int c = 0; c < cols; ++c) {
+    std::int32_t s = 0;
+    for (int k = 0; k < depth; ++k) s += b[static_cast<std::size_t>(c) * static_cast<std::size_t>(depth) + static_cast<std::size_t>(k)];
+    std::memcpy(out + static_cast<std::size_t>(c) * sizeof s, &s, sizeof s);
+  }
+}
+
+std::int32_t column_sum(const std::int8_t* packed, int c) noexcept {
+  std::int32_t s;
+  std::memcpy(&s, packed + static_cast<std::size_t>(c) * sizeof s, sizeof s);
+  return s;
+}
+
+// ---- neon: widening multiplies ----
+
+std::size_t plain_size(int cols, int depth) noexcept {
+  return sums_bytes(cols) + static_cast<std::size_t>(cols) * static_cast<std::size_t>(depth);
+}
+
+void plain_pack(const std::int8_t* b, int cols, int depth, std::int8_t* out) noexcept {
+  write_column_sums(b, cols, depth, out);
+  std::memcpy(out + sums_bytes(cols), b, static_cast<std::size_t>(cols) * static_cast<std::size_t>(depth));
+}
+
+void neon_gemm(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed, int rows, int cols, int depth,
+               std::int32_t* d, std::size_t ldd) noexcept {
+  const std::int8_t* b = packed + sums_bytes(cols);
+  const uint8x16_t flip = vdupq_n_u8(0x80);
+  const auto depth_n = static_cast<std::size_t>(depth);
+  for (int p = 0; p < rows; ++p) {
+    const std::uint8_t* ap = a + static_cast<std::size_t>(p) * lda;
+    for (int c = 0; c < cols; ++c) {
+      const std::int8_t* bc = b + static_cast<std::size_t>(c) * depth_n;
+      int32x4_t acc = vdupq_n_s32(0);
+      std::size_t k = 0;
+      for (; k + 16 <= depth_n; k += 16) {
+        const int8x16_t x = vreinterpretq_s8_u8(veorq_u8(vld1q_u8(ap + k), flip));
+        const int8x16_t w = vld1q_s8(bc + k);
+        acc = vpadalq_s16(acc, vmull_s8(vget_low_s8(x), vget_low_s8(w)));
+        acc = vpadalq_s16(acc, vmull_s8(vget_high_s8(x), vget_high_s8(w)));
+      }
+      std::int32_t sum = vaddvq_s32(acc);
+      for (; k < depth_n; ++k) sum += (static_cast<std::int32_t>(ap[k]) - 128) * bc[k];
+      d[static_cast<std::size_t>(p) * ldd + static_cast<std::size_t>(c)] = sum + 128 * column_sum(packed, c);
+    }
+  }
+}
+
+// ---- neon-dotprod: sdot ----
+
+constexpr int kPanel = 4;
+int panels_of(int cols) noexcept { return (cols + kPanel - 1) / kPanel; }
+
+std::size_t dot_size(int cols, int depth) noexcept {
+  return sums_bytes(cols) + static_cast<std::size_t>(panels_of(cols)) * kPanel * static_cast<std::size_t>(depth);
+}
+
+void dot_pack(const std::int8_t* b, int cols, int depth, std::int8_t* out) noexcept {
+  write_column_sums(b, cols, depth, out);
+  out += sums_bytes(cols);
+  for (int j = 0; j < panels_of(cols); ++j)
+    for (int q = 0; q < depth / 4; ++q)
+      for (int cc = 0; cc < kPanel; ++cc)
+        for (int kk = 0; kk < 4; ++kk) {
+          const int c = j * kPanel + cc;
+          *out++ = c < cols ? b[static_cast<std::size_t>(c) * static_cast<std::size_t>(depth) + static_cast<std::size_t>(4 * q + kk)] : 0;
+        }
+}
+
+template <int Rows, int Panels>
+__attribute__((target("arch=armv8.2-a+dotprod"))) void dot_block(const std::uint8_t* a, std::size_t lda, const std::int8_t* panels,
+                                                   std::size_t panel_stride, int depth, std::int32_t* d, std::size_t ldd,
+                                                   int cols_left) noexcept {
+  int32x4_t acc[Rows][Panels];
+  for (int r = 0; r < Rows; ++r)
+    for (int j = 0; j < Panels; ++j) acc[r][j] = vdupq_n_s32(0);
+  const uint8x16_t flip = vdupq_n_u8(0x80);
+  for (int k = 0; k < depth; k += 16) {  // four quads per step; depth is a multiple of 4
+    const int quads = std::min(4, (depth - k) / 4);
+    int8x16_t x[Rows];
+    for (int r = 0; r < Rows; ++r) {
+      std::uint8_t chunk[16] = {};
+      std::memcpy(chunk, a + static_cast<std::size_t>(r) * lda + static_cast<std::size_t>(k), static_cast<std::size_t>(4 * quads));
+      x[r] = vreinterpretq_s8_u8(veorq_u8(vld1q_u8(chunk), flip));
+    }
+    for (int q = 0; q < quads; ++q) {
+      int8x16_t w[Panels];
+      for (int j = 0; j < Panels; ++j)
+        w[j] = vld1q_s8(panels + static_cast<std::size_t>(j) * panel_stride + static_cast<std::size_t>(k / 4 + q) * 16);
+      for (int r = 0; r < Rows; ++r)
+        for (int j = 0; j < Panels; ++j) {
+          switch (q) {
+            case 0: acc[r][j] = vdotq_laneq_s32(acc[r][j], w[j], x[r], 0); break;
+            case 1: acc[r][j] = vdotq_laneq_s32(acc[r][j], w[j], x[r], 1); break;
+            case 2: acc[r][j] = vdotq_laneq_s32(acc[r][j], w[j], x[r], 2); break;
+            default: acc[r][j] = vdotq_laneq_s32(acc[r][j], w[j], x[r], 3); break;
+          }
+        }
+    }
+  }
+  for (int j = 0; j < Panels; ++j) {
+    const int n = std::min(kPanel, cols_left - j * kPanel);
+    for (int r = 0; r < Rows; ++r) {
+      std::int32_t lanes[kPanel];
+      vst1q_s32(lanes, acc[r][j]);
+      std::memcpy(d + static_cast<std::size_t>(r) * ldd + static_cast<std::size_t>(j * kPanel), lanes,
+                  sizeof(std::int32_t) * static_cast<std::size_t>(n));
+    }
+  }
+}
+
+template <int Rows>
+void dot_rows(const std::uint8_t* a, std::size_t lda, const std::int8_t* panels, int cols, int depth, std::int32_t* d,
+              std::size_t ldd) noexcept {
+  const std::size_t panel_stride = static_cast<std::size_t>(kPanel) * static_cast<std::size_t>(depth);
+  const int count = panels_of(cols);
+  int j = 0;
+  for (; j + 4 <= count; j += 4)
+    dot_block<Rows, 4>(a, lda, panels + static_cast<std::size_t>(j) * panel_stride, panel_stride, depth,
+                       d + static_cast<std::size_t>(j * kPanel), ldd, cols - j * kPanel);
+  const std::int8_t* rest = panels + static_cast<std::size_t>(j) * panel_stride;
+  std::int32_t* d_rest = d + static_cast<std::size_t>(j * kPanel);
+  const int left = cols - j * kPanel;
+  switch (count - j) {
+    case 3: dot_block<Rows, 3>(a, lda, rest, panel_stride, depth, d_rest, ldd, left); break;
+    case 2: dot_block<Rows, 2>(a, lda, rest, panel_stride, depth, d_rest, ldd, left); break;
+    case 1: dot_block<Rows, 1>(a, lda, rest, panel_stride, depth, d_rest, ldd, left); break;
+    default: break;
+  }
+}
+
+void dot_gemm(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed, int rows, int cols, int depth,
+              std::int32_t* d, std::size_t ldd) noexcept {
+  const std::int8_t* panels = packed + sums_bytes(cols);
+  int p = 0;
+  for (; p + 4 <= rows; p += 4)
+    dot_rows<4>(a + static_cast<std::size_t>(p) * lda, lda, panels, cols, depth, d + static_cast<std::size_t>(p) * ldd, ldd);
+  const std::uint8_t* a_rest = a + static_cast<std::size_t>(p) * lda;
+  std::int32_t* d_rest = d + static_cast<std::size_t>(p) * ldd;
+  switch (rows - p) {
+    case 3: dot_rows<3>(a_rest, lda, panels, cols, depth, d_rest, ldd); break;
+    case 2: dot_rows<2>(a_rest, lda, panels, cols, depth, d_rest, ldd); break;
+    case 1: dot_rows<1>(a_rest, lda, panels, cols, depth, d_rest, ldd); break;
+    default: break;
+  }
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) d[static_cast<std::size_t>(r) * ldd + static_cast<std::size_t>(c)] += 128 * column_sum(packed, c);
+}
+
+constexpr GemmKernel kNeon{KernelIsa::neon, plain_size, plain_pack, neon_gemm};
+constexpr GemmKernel kNeonDot{KernelIsa::neon_dotprod, dot_size, dot_pack, dot_gemm};
+
+}  // namespace
+
+const GemmKernel& neon_kernel() noexcept { return kNeon; }
+const GemmKernel& neon_dotprod_kernel() noexcept { return kNeonDot; }
+bool cpu_has_dotprod() noexcept { return (getauxval(AT_HWCAP) & HWCAP_ASIMDDP) != 0; }
+
+}  // namespace erm::int8
