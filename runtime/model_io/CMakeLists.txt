@@ -8,3 +8,8 @@ target_link_libraries(erm_safetensors PUBLIC erm_cli)
 add_library(erm_vae_file STATIC vae_file.cpp)
 erm_target_defaults(erm_vae_file)
 target_link_libraries(erm_vae_file PUBLIC erm_safetensors erm_vae)
+
+# The int8 model blob (.ermq) on disk.
+add_library(erm_int8_file STATIC int8_file.cpp)
+erm_target_defaults(erm_int8_file)
+target_link_libraries(erm_int8_file PUBLIC erm_int8 erm_cli)

@@ -123,6 +123,7 @@ class Episode {
   const std::vector<TickRecord>& series() const noexcept { return series_; }
 
   const RoadLoop& road() const noexcept;
+  const TownMap& map() const noexcept { return *map_; }
   const VehicleModel& model() const noexcept { return model_; }
   const VehicleState& vehicle() const noexcept { return state_; }
   OrientedBox2 footprint() const noexcept { return model_.footprint(state_.pose); }

@@ -50,12 +50,4 @@ CameraFrame camera_frame(const CameraConfig& config, const Pose2& pose) noexcept
   return f;
 }
 
-Ray3 camera_ray(const CameraFrame& f, double col, double row) noexcept {
-  constexpr double kHalfW = 0.5 * static_cast<double>(hal::kImageWidth);
-  constexpr double kHalfH = 0.5 * static_cast<double>(hal::kImageHeight);
-  const double u = (col - kHalfW) / kHalfW * f.tan_half_fov;
-  const double v = (kHalfH - row) / kHalfW * f.tan_half_fov;  // square pixels
-  return {f.origin, normalised(f.forward + u * f.right + v * f.up)};
-}
-
 }  // namespace erm::sim

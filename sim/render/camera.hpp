@@ -2,8 +2,10 @@
 // The ego car's forward-facing pinhole camera: where it sits on the car, where it looks, how
 // wide it sees, and how the renderer samples each of the 64 x 64 pixels.
 
+#include <cmath>
 #include <cstdint>
 
+#include "hal/types/image.hpp"
 #include "sim/geometry/pose.hpp"
 #include "sim/geometry/ray.hpp"
 
@@ -50,7 +52,15 @@ struct CameraFrame {
 CameraFrame camera_frame(const CameraConfig& config, const Pose2& rear_axle_pose) noexcept;
 
 // The unit ray through image point (col, row), in pixels from the top-left corner of the image:
-// (0, 0) is that corner, (32, 32) the image centre, (64, 64) the bottom-right corner.
-Ray3 camera_ray(const CameraFrame& frame, double col, double row) noexcept;
+// (0, 0) is that corner, (32, 32) the image centre, (64, 64) the bottom-right corner. Inline:
+// the renderer calls it for every ray (~10,000 a frame).
+inline Ray3 camera_ray(const CameraFrame& f, double col, double row) noexcept {
+  constexpr double kHalfW = 0.5 * static_cast<double>(hal::kImageWidth);
+  constexpr double kHalfH = 0.5 * static_cast<double>(hal::kImageHeight);
+  const double u = (col - kHalfW) / kHalfW * f.tan_half_fov;
+  const double v = (kHalfH - row) / kHalfW * f.tan_half_fov;  // square pixels
+  const Vec3 a = f.forward + u * f.right + v * f.up;  // never zero: forward is a unit vector
+  return {f.origin, (1.0 / std::sqrt(dot(a, a))) * a};
+}
 
 }  // namespace erm::sim

@@ -1,6 +1,7 @@
 #include "sim/render/renderer.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -34,10 +35,11 @@ std::uint8_t quantise(double v) noexcept {
 // every platform.
 double unit_noise(base::SplitMix64& rng) noexcept {
   const std::uint64_t bits = rng.next();
-  double sum = 0.0;
-  for (int k = 0; k < 4; ++k) sum += static_cast<double>((bits >> (16 * k)) & 0xFFFFu);
+  // Summed as integers (exact, as the sum of the same values as doubles would be), converted once.
+  std::int64_t sum = 0;
+  for (int k = 0; k < 4; ++k) sum += static_cast<std::int64_t>((bits >> (16 * k)) & 0xFFFFu);
   constexpr double kScale = 1.7320508075688772 / 65536.0;  // sqrt(12 / 4) per unit of 2^16
-  return (sum - 2.0 * 65535.0) * kScale;
+  return static_cast<double>(sum - 2 * 65535) * kScale;
 }
 
 // Rotated-grid ("n-rooks") offsets: sample (i, j) of an n x n grid sits in sub-column
@@ -63,6 +65,8 @@ struct Renderer::Shade {
   double ambient = 0.0, sun_strength = 0.0, brightness = 1.0;
   Vec3 horizon, zenith;
   double haze_per_m = 0.0;  // ln(1 - haze) / 100: transmission exp(haze_per_m * d)
+  // exp(haze_per_m * i) for whole metres i = 0 .. max distance, filled per frame when hazy.
+  const double* haze_per_whole_m = nullptr;
   double fade_start_m = 0.0, fade_inv_m = 0.0, max_distance_m = 0.0;
 
   Vec3 lit(Vec3 base, Vec3 normal) const noexcept {
@@ -70,11 +74,26 @@ struct Renderer::Shade {
   }
   // Haze (Beer-Lambert over the path) and then the fade into the horizon near max distance.
   Vec3 through_air(Vec3 colour, double d) const noexcept {
-    if (haze_per_m != 0.0) colour = lerp(horizon, colour, std::exp(haze_per_m * d));
+    if (haze_per_m != 0.0) colour = lerp(horizon, colour, transmission(d));
     if (d > fade_start_m)
       colour = lerp(colour, horizon, std::min(1.0, (d - fade_start_m) * fade_inv_m));
     return colour;
   }
+  // exp(haze_per_m * d) for 0 <= d <= max_distance_m: the whole metres from the table, the
+  // rest (an exponent in (haze_per_m, 0], above -0.07 for any haze up to 0.999) by its Taylor
+  // series to the 5th power, relative error below 2e-10 -- a libm exp per ray was 6% of a frame.
+  double transmission(double d) const noexcept {
+    const auto whole = static_cast<std::size_t>(d);  // d >= 0: truncation is floor
+    const double y = haze_per_m * (d - static_cast<double>(whole));
+    // Horner with the Taylor coefficients 1/k! as constants (a division per term cost more than
+    // the libm exp it replaces).
+    constexpr double c2 = 1.0 / 2.0, c3 = 1.0 / 6.0, c4 = 1.0 / 24.0, c5 = 1.0 / 120.0;
+    const double rest = 1.0 + y * (1.0 + y * (c2 + y * (c3 + y * (c4 + y * c5))));
+    return haze_per_whole_m[whole] * rest;
+  }
+  // The ground is flat, so each band's lit colour is one value per frame.
+  std::array<Vec3, 6> ground{};
+
   Vec3 sky(double dz) const noexcept {
     return lerp(horizon, zenith, std::clamp(dz / 0.6, 0.0, 1.0));
   }
@@ -85,7 +104,11 @@ Renderer::Renderer(const CameraConfig& config)
       sample_offsets_(sample_pattern(config.supersampling)),
       corners_((hal::kImageHeight + 1) * (hal::kImageWidth + 1)),
       refs_(kMaxObjectRefs),
-      candidates_(2 * kMaxObjectRefs + kMaxObstaclePrimitives) {
+      candidates_(2 * kMaxObjectRefs + kMaxObstaclePrimitives),
+      bin_members_(kColumnBins * candidates_.size()),
+      // Whole metres 0 .. max distance (rays end there at the latest), and one beyond.
+      haze_table_(static_cast<std::size_t>(config.max_distance_m) + 2) {
+  static_assert(2 * kMaxObjectRefs + kMaxObstaclePrimitives <= 0xFFFF, "slice lists are 16-bit");
   // The widest ray in the ground plane leaves through an image corner (see camera_ray); the
   // bottom corners are the widest when the camera pitches down, the top ones when it pitches up.
   const CameraFrame f = camera_frame(config_, {});
@@ -93,6 +116,14 @@ Renderer::Renderer(const CameraConfig& config)
     const Vec3 d = camera_ray(f, 0.0, row).direction;
     view_tan_ = std::max(view_tan_, std::abs(d.y) / d.x);
   }
+  // The divisor is linear in v, so its extremes are at the top and bottom edges (v = +-tan);
+  // validate() keeps it positive (|pitch| + half the field of view < 85 deg).
+  tan_half_fov_ = f.tan_half_fov;
+  const double pitch_rad = config_.pitch_deg * std::numbers::pi / 180.0;
+  const double top = std::cos(pitch_rad) - tan_half_fov_ * std::sin(pitch_rad);
+  const double bottom = std::cos(pitch_rad) + tan_half_fov_ * std::sin(pitch_rad);
+  bearing_divisor_lo_ = std::min(top, bottom);
+  bearing_divisor_hi_ = std::max(top, bottom);
 }
 
 void Renderer::offer(const Candidate& c, const CameraFrame& frame) noexcept {
@@ -179,20 +210,68 @@ void Renderer::gather(const TownMap& map, std::span<const ObstaclePrimitive> obs
   std::sort(candidates_.begin(),
             candidates_.begin() + static_cast<std::ptrdiff_t>(candidate_count_),
             [](const Candidate& a, const Candidate& b) { return a.near_m < b.near_m; });
+  bin_candidates();
 }
 
-Renderer::Sample Renderer::trace(const TownMap& map, const Ray3& ray,
-                                 const Shade& shade) const noexcept {
-  const Vec3 o = ray.origin, d = ray.direction;
-  double best = shade.max_distance_m;
-  Vec3 normal;
-  const Candidate* hit = nullptr;
-  const double ground_t = d.z < 0.0 ? -o.z / d.z : kInf;
-  best = std::min(best, ground_t);
-  const double bearing = dot(d, shade.right) / (d.x * shade.heading.x + d.y * shade.heading.y);
+std::size_t Renderer::column_bin(double col) noexcept {
+  const double slice =
+      col * (static_cast<double>(kColumnBins) / static_cast<double>(hal::kImageWidth));
+  if (!(slice > 0.0)) return 0;  // also NaN
+  // Positive: truncation is floor.
+  return slice >= static_cast<double>(kColumnBins - 1) ? kColumnBins - 1
+                                                       : static_cast<std::size_t>(slice);
+}
 
+void Renderer::bin_candidates() noexcept {
+  bin_counts_.fill(0);
+  // Far more than the rounding between a ray's computed bearing and u / divisor (~1e-13 px),
+  // far less than a slice.
+  constexpr double kSlack_px = 0.01;
+  constexpr double kHalfW = 0.5 * static_cast<double>(hal::kImageWidth);
+  const std::size_t stride = candidates_.size();
   for (std::size_t i = 0; i < candidate_count_; ++i) {
     const Candidate& c = candidates_[i];
+    // u = bearing * divisor; each bound is extreme at one end of the divisor's range.
+    const double u_lo = c.bearing_lo == -kInf ? -kInf
+                                              : std::min(c.bearing_lo * bearing_divisor_lo_,
+                                                         c.bearing_lo * bearing_divisor_hi_);
+    const double u_hi = c.bearing_hi == kInf ? kInf
+                                             : std::max(c.bearing_hi * bearing_divisor_lo_,
+                                                        c.bearing_hi * bearing_divisor_hi_);
+    const std::size_t first = column_bin(kHalfW + kHalfW * u_lo / tan_half_fov_ - kSlack_px);
+    const std::size_t last = column_bin(kHalfW + kHalfW * u_hi / tan_half_fov_ + kSlack_px);
+    for (std::size_t b = first; b <= last; ++b) {
+      bin_members_[b * stride + bin_counts_[b]++] = static_cast<std::uint16_t>(i);
+    }
+  }
+}
+
+// Inlined into its three callers: the call and the 32-byte Sample returned through memory cost
+// more than the code size, at ~10,000 rays a frame.
+[[gnu::always_inline]] inline Renderer::Sample Renderer::trace(const TownMap& map, const Ray3& ray,
+                                                               const Shade& shade,
+                                                               double col) const noexcept {
+  const Vec3 o = ray.origin, d = ray.direction;
+  double best = shade.max_distance_m;
+  const Candidate* hit = nullptr;
+  // The face of a box or cylinder a ray enters by (box faces in the box frame).
+  enum class Face : std::uint8_t { cap, plus_x, minus_x, plus_y, minus_y, side };
+  Face hit_face = Face::cap;
+  // One reciprocal per ray serves the ground and every candidate's vertical extent (divisions
+  // are the slowest arithmetic here).
+  const double inv_dz = d.z != 0.0 ? 1.0 / d.z : 0.0;
+  const double ground_t = d.z < 0.0 ? -o.z * inv_dz : kInf;
+  best = std::min(best, ground_t);
+  const std::size_t bin = column_bin(col);
+  const std::uint16_t* members = bin_members_.data() + bin * candidates_.size();
+  // Most ground rays end before the nearest candidate: they skip the loop and its division.
+  const std::size_t count = bin_counts_[bin] > 0 && candidates_[members[0]].near_m < best
+                                ? bin_counts_[bin]
+                                : 0;
+  const double bearing =
+      count > 0 ? dot(d, shade.right) / (d.x * shade.heading.x + d.y * shade.heading.y) : 0.0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const Candidate& c = candidates_[members[k]];
     if (c.near_m >= best) break;  // sorted: nothing further on can be nearer
     if (bearing < c.bearing_lo || bearing > c.bearing_hi) continue;
     const double px = o.x - c.centre.x, py = o.y - c.centre.y;
@@ -200,7 +279,7 @@ Renderer::Sample Renderer::trace(const TownMap& map, const Ray3& ray,
     // later of the two entries. The camera is never inside an object, so entry > 0 is a hit.
     double z_in = -kInf, z_out = kInf;
     if (d.z != 0.0) {
-      const double a = (c.z_min - o.z) / d.z, b = (c.z_max - o.z) / d.z;
+      const double a = (c.z_min - o.z) * inv_dz, b = (c.z_max - o.z) * inv_dz;
       z_in = std::min(a, b);
       z_out = std::max(a, b);
     } else if (o.z < c.z_min || o.z > c.z_max) {
@@ -208,7 +287,8 @@ Renderer::Sample Renderer::trace(const TownMap& map, const Ray3& ray,
     }
     if (z_out <= 0.0 || z_in >= best) continue;
     double in = z_in, out = z_out;
-    Vec3 n{0.0, 0.0, d.z < 0.0 ? 1.0 : -1.0};
+    // Which face the ray enters by: the normal is worked out for the nearest hit only.
+    Face face = Face::cap;
     if (c.is_box) {
       // Slab test in the box frame (rotation by -yaw).
       const double lx = c.cos_yaw * px + c.sin_yaw * py, ly = -c.sin_yaw * px + c.cos_yaw * py;
@@ -219,14 +299,14 @@ Renderer::Sample Renderer::trace(const TownMap& map, const Ray3& ray,
           if (std::abs(lo[axis]) > ext[axis]) in = kInf;
           continue;
         }
-        const double a = (-ext[axis] - lo[axis]) / ld[axis], b = (ext[axis] - lo[axis]) / ld[axis];
+        const double inv = 1.0 / ld[axis];
+        const double a = (-ext[axis] - lo[axis]) * inv, b = (ext[axis] - lo[axis]) * inv;
         const double enter = std::min(a, b);
         out = std::min(out, std::max(a, b));
         if (enter > in) {
           in = enter;
-          const double s = ld[axis] < 0.0 ? 1.0 : -1.0;  // the face faces against the ray
-          n = axis == 0 ? Vec3{s * c.cos_yaw, s * c.sin_yaw, 0.0}
-                        : Vec3{-s * c.sin_yaw, s * c.cos_yaw, 0.0};
+          face = axis == 0 ? (ld[0] < 0.0 ? Face::plus_x : Face::minus_x)
+                           : (ld[1] < 0.0 ? Face::plus_y : Face::minus_y);
         }
       }
     } else {
@@ -236,32 +316,45 @@ Renderer::Sample Renderer::trace(const TownMap& map, const Ray3& ray,
       } else {
         const double b = px * d.x + py * d.y, disc = b * b - a * (px * px + py * py - r * r);
         if (disc < 0.0) continue;
-        const double root = std::sqrt(disc);
-        const double enter = (-b - root) / a;
-        out = std::min(out, (-b + root) / a);
+        const double root = std::sqrt(disc), inv_a = 1.0 / a;
+        const double enter = (-b - root) * inv_a;
+        out = std::min(out, (-b + root) * inv_a);
         if (enter > in) {
           in = enter;
-          n = Vec3{(px + enter * d.x) / r, (py + enter * d.y) / r, 0.0};
+          face = Face::side;
         }
       }
     }
     if (in > 0.0 && in < out && in < best) {
       best = in;
-      normal = n;
       hit = &c;
+      hit_face = face;
     }
   }
 
   if (hit != nullptr) {
+    const Candidate& c = *hit;
+    Vec3 normal{0.0, 0.0, d.z < 0.0 ? 1.0 : -1.0};  // Face::cap
+    switch (hit_face) {
+      case Face::cap: break;
+      case Face::plus_x: normal = {c.cos_yaw, c.sin_yaw, 0.0}; break;
+      case Face::minus_x: normal = {-c.cos_yaw, -c.sin_yaw, 0.0}; break;
+      case Face::plus_y: normal = {-c.sin_yaw, c.cos_yaw, 0.0}; break;
+      case Face::minus_y: normal = {c.sin_yaw, -c.cos_yaw, 0.0}; break;
+      case Face::side: {
+        const double px = o.x - c.centre.x, py = o.y - c.centre.y, r = c.half_x;
+        normal = {(px + best * d.x) / r, (py + best * d.y) / r, 0.0};
+        break;
+      }
+    }
     return {shade.through_air(shade.lit(hit->colour, normal), best),
             16u + static_cast<std::uint32_t>(hit - candidates_.data())};
   }
   if (best == ground_t) {
     const Vec3 p = o + best * d;
-    const GroundSample g = map.ground_at({p.x, p.y});
-    return {shade.through_air(
-                shade.lit(to_vec(g.colour.r, g.colour.g, g.colour.b), {0.0, 0.0, 1.0}), best),
-            1u + static_cast<std::uint32_t>(g.kind)};
+    const GroundKind kind = map.ground_kind_at({p.x, p.y});
+    return {shade.through_air(shade.ground[static_cast<std::size_t>(kind)], best),
+            1u + static_cast<std::uint32_t>(kind)};
   }
   return {d.z < 0.0 ? shade.horizon : shade.sky(d.z), 0u};
 }
@@ -270,7 +363,7 @@ Vec3 Renderer::pixel(const TownMap& map, const CameraFrame& frame, const Shade& 
                      std::size_t row, std::size_t col) const noexcept {
   const double x = static_cast<double>(col), y = static_cast<double>(row);
   if (sample_offsets_.size() == 1)
-    return trace(map, camera_ray(frame, x + 0.5, y + 0.5), shade).colour;
+    return trace(map, camera_ray(frame, x + 0.5, y + 0.5), shade, x + 0.5).colour;
   constexpr std::size_t kStride = hal::kImageWidth + 1;
   const Sample& a = corners_[row * kStride + col];
   const Sample& b = corners_[row * kStride + col + 1];
@@ -282,7 +375,7 @@ Vec3 Renderer::pixel(const TownMap& map, const CameraFrame& frame, const Shade& 
   // An edge inside: the pattern's rays plus the four corners already traced.
   Vec3 sum = a.colour + b.colour + c.colour + d.colour;
   for (const Vec2 s : sample_offsets_)
-    sum += trace(map, camera_ray(frame, x + s.x, y + s.y), shade).colour;
+    sum += trace(map, camera_ray(frame, x + s.x, y + s.y), shade, x + s.x).colour;
   return (1.0 / static_cast<double>(sample_offsets_.size() + 4)) * sum;
 }
 
@@ -303,9 +396,18 @@ void Renderer::render(const TownMap& map, std::span<const ObstaclePrimitive> obs
   shade.zenith = lighting.brightness * kSkyZenith;
   shade.haze_per_m =
       lighting.haze > 0.0 ? std::log1p(-std::min(lighting.haze, 0.999)) / 100.0 : 0.0;
+  if (shade.haze_per_m != 0.0) {
+    for (std::size_t i = 0; i < haze_table_.size(); ++i)
+      haze_table_[i] = std::exp(shade.haze_per_m * static_cast<double>(i));
+    shade.haze_per_whole_m = haze_table_.data();
+  }
   shade.fade_start_m = config_.fade_start_m;
   shade.fade_inv_m = 1.0 / (config_.max_distance_m - config_.fade_start_m);
   shade.max_distance_m = config_.max_distance_m;
+  for (std::size_t k = 0; k < shade.ground.size(); ++k) {
+    const Rgb c = ground_sample(static_cast<GroundKind>(k)).colour;
+    shade.ground[k] = shade.lit(to_vec(c.r, c.g, c.b), {0.0, 0.0, 1.0});
+  }
 
   // One stream per (seed, frame): the frame index is folded in through a SplitMix64 step so
   // neighbouring frames get unrelated noise.
@@ -315,8 +417,8 @@ void Renderer::render(const TownMap& map, std::span<const ObstaclePrimitive> obs
     std::size_t i = 0;
     for (std::size_t row = 0; row <= hal::kImageHeight; ++row) {
       for (std::size_t col = 0; col <= hal::kImageWidth; ++col) {
-        corners_[i++] = trace(
-            map, camera_ray(frame, static_cast<double>(col), static_cast<double>(row)), shade);
+        const double x = static_cast<double>(col);
+        corners_[i++] = trace(map, camera_ray(frame, x, static_cast<double>(row)), shade, x);
       }
     }
   }

@@ -18,16 +18,18 @@ struct Box2 {
   Vec2 lo, hi;
 };
 
+// Plain square roots rather than std::hypot (no overflow to guard against at map scale):
+// glibc's hypot was most of the map's construction time.
 double distance_to_box(Vec2 p, const Box2& box) noexcept {
   const double dx = std::max({box.lo.x - p.x, 0.0, p.x - box.hi.x});
   const double dy = std::max({box.lo.y - p.y, 0.0, p.y - box.hi.y});
-  return std::hypot(dx, dy);
+  return std::sqrt(dx * dx + dy * dy);
 }
 
 double farthest_corner_distance(Vec2 p, const Box2& box) noexcept {
   const double dx = std::max(std::abs(p.x - box.lo.x), std::abs(p.x - box.hi.x));
   const double dy = std::max(std::abs(p.y - box.lo.y), std::abs(p.y - box.hi.y));
-  return std::hypot(dx, dy);
+  return std::sqrt(dx * dx + dy * dy);
 }
 
 }  // namespace
@@ -44,18 +46,6 @@ PieceProjection RoadPiece::project(Vec2 point) const noexcept {
   return is_arc ? sim::project(arc, point) : sim::project(segment, point);
 }
 
-namespace {
-
-// Whether a direction from an arc's centre lies within its swept wedge.
-bool in_wedge(const RoadPiece& piece, Vec2 offset) noexcept {
-  const bool after_start = piece.sign * cross(piece.start_radial, offset) >= 0.0;
-  const bool before_end = piece.sign * cross(offset, piece.end_radial) >= 0.0;
-  return piece.sweep_abs_rad <= std::numbers::pi ? (after_start && before_end)
-                                                 : (after_start || before_end);
-}
-
-}  // namespace
-
 double RoadPiece::distance_squared(Vec2 point) const noexcept {
   if (!is_arc) {
     const Vec2 v = point - segment.start;
@@ -63,7 +53,7 @@ double RoadPiece::distance_squared(Vec2 point) const noexcept {
     return norm_squared(v - u * direction);
   }
   const Vec2 offset = point - arc.centre;
-  if (in_wedge(*this, offset)) {
+  if (in_wedge(offset)) {
     const double radial = std::sqrt(norm_squared(offset)) - arc.radius_m;
     return radial * radial;
   }
@@ -81,7 +71,7 @@ PieceProjection RoadPiece::project_fast(Vec2 point) const noexcept {
   const Vec2 offset = point - arc.centre;
   const double r = std::sqrt(norm_squared(offset));
   const double lateral = sign * (arc.radius_m - r);
-  if (in_wedge(*this, offset)) {
+  if (in_wedge(offset)) {
     double travelled = std::atan2(sign * cross(start_radial, offset), dot(start_radial, offset));
     if (travelled < 0.0) travelled += 2.0 * std::numbers::pi;
     const double s = std::min(arc.radius_m * travelled, length_m);
@@ -192,15 +182,27 @@ RoadFrame RoadLoop::locate_brute_force(Vec2 point) const noexcept {
   return frame_from(best, best_projection);
 }
 
-RoadFrame RoadLoop::locate(Vec2 point) const noexcept {
+bool RoadLoop::grid_cell(Vec2 point, std::size_t& cell) const noexcept {
   const double column = std::floor((point.x - grid_origin_.x) / grid_cell_m_);
   const double row = std::floor((point.y - grid_origin_.y) / grid_cell_m_);
   if (!(column >= 0.0 && row >= 0.0 && column < static_cast<double>(grid_columns_) &&
         row < static_cast<double>(grid_rows_))) {
-    return locate_brute_force(point);  // also catches NaN
+    return false;  // also catches NaN
   }
-  const std::size_t cell =
-      static_cast<std::size_t>(row) * grid_columns_ + static_cast<std::size_t>(column);
+  cell = static_cast<std::size_t>(row) * grid_columns_ + static_cast<std::size_t>(column);
+  return true;
+}
+
+std::span<const std::uint16_t> RoadLoop::candidate_pieces(Vec2 point) const noexcept {
+  std::size_t cell = 0;
+  if (!grid_cell(point, cell)) return {};
+  return std::span<const std::uint16_t>(grid_pieces_)
+      .subspan(grid_offsets_[cell], grid_offsets_[cell + 1] - grid_offsets_[cell]);
+}
+
+RoadFrame RoadLoop::locate(Vec2 point) const noexcept {
+  std::size_t cell = 0;
+  if (!grid_cell(point, cell)) return locate_brute_force(point);
   // Candidates are in increasing piece order and ties keep the first, as in the brute force.
   const std::uint32_t first = grid_offsets_[cell], last = grid_offsets_[cell + 1];
   std::size_t best = grid_pieces_[first];
@@ -213,6 +215,10 @@ RoadFrame RoadLoop::locate(Vec2 point) const noexcept {
     }
   }
   return frame_from(best, pieces_[best].project_fast(point));
+}
+
+RoadFrame RoadLoop::locate_on(std::size_t piece, Vec2 point) const noexcept {
+  return frame_from(piece, pieces_[piece].project_fast(point));
 }
 
 void RoadLoop::build_grid() {

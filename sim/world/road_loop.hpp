@@ -7,8 +7,11 @@
 // locate() is what the renderer calls for every ground ray, so it looks the candidate pieces up
 // in a uniform grid built once at construction instead of projecting onto every piece.
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <numbers>
 #include <span>
 #include <vector>
 
@@ -38,6 +41,11 @@ struct RoadPiece {
   // trigonometry (candidates compete on it), then the full projection for the winner only.
   double distance_squared(Vec2 point) const noexcept;
   PieceProjection project_fast(Vec2 point) const noexcept;
+  // project_fast(point).distance_m, the same bits, without the arc length (no atan2): all the
+  // ground bands but the dashed centre line need. Inline: the ground grid's per-ray path.
+  double distance_fast(Vec2 point) const noexcept;
+  // Whether a direction from an arc's centre lies within its swept wedge.
+  bool in_wedge(Vec2 offset_from_centre) const noexcept;
 
   // Precomputed for the fast path.
   Vec2 direction;       // segment: unit vector from start to end
@@ -46,6 +54,30 @@ struct RoadPiece {
   Vec2 end_radial;
   double sweep_abs_rad = 0.0;
 };
+
+inline bool RoadPiece::in_wedge(Vec2 offset) const noexcept {
+  const bool after_start = sign * cross(start_radial, offset) >= 0.0;
+  const bool before_end = sign * cross(offset, end_radial) >= 0.0;
+  return sweep_abs_rad <= std::numbers::pi ? (after_start && before_end)
+                                           : (after_start || before_end);
+}
+
+inline double RoadPiece::distance_fast(Vec2 point) const noexcept {
+  // Each expression as in project_fast, so that the result is bit-identical.
+  if (!is_arc) {
+    const Vec2 v = point - segment.start;
+    const double u = std::clamp(dot(v, direction), 0.0, length_m);
+    const Vec2 closest = segment.start + u * direction;
+    return std::sqrt(norm_squared(point - closest));
+  }
+  const Vec2 offset = point - arc.centre;
+  if (in_wedge(offset)) return std::abs(std::sqrt(norm_squared(offset)) - arc.radius_m);
+  const Vec2 first = arc.centre + arc.radius_m * start_radial;
+  const Vec2 last = arc.centre + arc.radius_m * end_radial;
+  const double to_first = std::sqrt(norm_squared(point - first));
+  const double to_last = std::sqrt(norm_squared(point - last));
+  return to_first <= to_last ? to_first : to_last;
+}
 
 // The centreline point closest to a query point.
 struct RoadFrame {
@@ -83,9 +115,24 @@ class RoadLoop {
   // The same answer by the geometry module's projection onto every piece: the reference for
   // tests, and the answer outside the grid.
   RoadFrame locate_brute_force(Vec2 point) const noexcept;
+  // locate's answer when `piece` is known to be the closest (the ground grid knows it for most
+  // points): the same projection, without comparing candidates.
+  RoadFrame locate_on(std::size_t piece, Vec2 point) const noexcept;
+
+  // The grid's candidate pieces for a point (every piece that can be closest anywhere in its
+  // cell, in increasing index order); empty outside the grid. For lookup tables built on top.
+  std::span<const std::uint16_t> candidate_pieces(Vec2 point) const noexcept;
+  // The grid's extent: [grid_origin(), grid_origin() + grid_size()), cells of grid_cell_m().
+  Vec2 grid_origin() const noexcept { return grid_origin_; }
+  Vec2 grid_size() const noexcept {
+    return grid_cell_m_ * Vec2{static_cast<double>(grid_columns_), static_cast<double>(grid_rows_)};
+  }
+  double grid_cell_m() const noexcept { return grid_cell_m_; }
 
  private:
   RoadFrame frame_from(std::size_t piece, const PieceProjection& projection) const noexcept;
+  // The cell of a point, or false outside the grid (and for NaN).
+  bool grid_cell(Vec2 point, std::size_t& cell) const noexcept;
   void build_grid();
 
   std::vector<RoadPiece> pieces_;

@@ -6,6 +6,7 @@ namespace erm::sim {
 
 TownMap::TownMap()
     : road_(town_layout::loop_pieces()),
+      ground_grid_(road_),
       furniture_(place_furniture(road_, town_layout::kFurnitureSeed)),
       index_(furniture_),
       locations_(make_locations(road_, town_layout::kLocations)) {}

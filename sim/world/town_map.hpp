@@ -1,7 +1,7 @@
 #pragma once
-// The nominal town: the road loop, its street furniture with a spatial index, and locations
-// A-E. Built once (~0.2 s in a release build, mostly the lookup grid); every query is noexcept
-// and allocation-free, so the simulator's tick path may use it.
+// The nominal town: the road loop, its street furniture with a spatial index, the ground grid,
+// and locations A-E. Built once (~0.2 s in a release build, mostly the two lookup grids); every
+// query is noexcept and allocation-free, so the simulator's tick path may use it.
 
 #include <array>
 #include <optional>
@@ -9,6 +9,7 @@
 
 #include "sim/world/furniture.hpp"
 #include "sim/world/ground.hpp"
+#include "sim/world/ground_grid.hpp"
 #include "sim/world/locations.hpp"
 #include "sim/world/object_index.hpp"
 #include "sim/world/road_loop.hpp"
@@ -20,7 +21,12 @@ class TownMap {
   TownMap();  // the one nominal town of town_layout
 
   const RoadLoop& road() const noexcept { return road_; }
-  GroundSample ground_at(Vec2 point) const noexcept { return sim::ground_at(road_, point); }
+  // sim::ground_at(road(), point), through the ground grid (the renderer's per-ray query).
+  GroundSample ground_at(Vec2 point) const noexcept { return ground_grid_.ground_at(road_, point); }
+  GroundKind ground_kind_at(Vec2 point) const noexcept {
+    return ground_grid_.kind_at(road_, point);
+  }
+  const GroundGrid& ground_grid() const noexcept { return ground_grid_; }
 
   std::span<const Building> buildings() const noexcept { return furniture_.buildings; }
   std::span<const Pole> poles() const noexcept { return furniture_.poles; }
@@ -38,6 +44,7 @@ class TownMap {
 
  private:
   RoadLoop road_;
+  GroundGrid ground_grid_;
   Furniture furniture_;
   ObjectIndex index_;
   std::array<Location, 5> locations_;

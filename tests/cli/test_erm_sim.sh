@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# erm-sim end to end: the contact sheet is written, a run without a response collides (the
-# paper's worst case), runs are reproducible, and bad input gives one line and a non-zero exit.
+# erm-sim end to end: the contact sheet is written, frames of a scenario and of a bare pose are
+# rendered, a run without a response collides (the paper's worst case), runs are reproducible,
+# and bad input gives one line and a non-zero exit.
 # usage: test_erm_sim.sh BIN_DIR SCENARIO_DIR
 set -u
 bin="$1/erm-sim"
@@ -9,6 +10,12 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 failures=0
 passes=0
+one_line_naming() {  # one_line_naming MESSAGE WORD...: one line, containing every WORD
+  local message="$1"
+  shift
+  [ "$(wc -l <<<"$message")" -eq 1 ] || return 1
+  for word in "$@"; do grep -qF -- "$word" <<<"$message" || return 1; done
+}
 check() {  # check DESCRIPTION COMMAND...: the command must succeed
   local what="$1"
   shift
@@ -18,6 +25,16 @@ check() {  # check DESCRIPTION COMMAND...: the command must succeed
 check "contact sheet" "$bin" contact-sheet --scenarios "$scenarios" --out "$work/sheet.png"
 check "contact sheet is a PNG" bash -c "head -c 8 '$work/sheet.png' | od -An -tx1 | grep -q '89 50 4e 47 0d 0a 1a 0a'"
 check "render" "$bin" render --scenario "$scenarios/scenario_4.json" --distance 20 --scale 2 --out "$work/s4.png"
+# A bare pose on the nominal town: location A's forward lane (straight 0, heading east).
+check "render a pose" "$bin" render --pose 100,-1.75,0 --seed 3 --scale 2 --out "$work/pose.png"
+check "render a pose: a PNG" bash -c "head -c 8 '$work/pose.png' | od -An -tx1 | grep -q '89 50 4e 47 0d 0a 1a 0a'"
+"$bin" render --pose 100,-1.75,0 --seed 3 --scale 2 --out "$work/pose_again.png" >/dev/null
+check "render a pose repeats for a seed" cmp -s "$work/pose.png" "$work/pose_again.png"
+err=$("$bin" render --pose 100,north,0 --out "$work/bad.png" 2>&1 >/dev/null); status=$?
+check "bad pose: exit 2" test "$status" -eq 2
+check "bad pose: one line naming the option and the value" one_line_naming "$err" --pose 100,north,0
+err=$("$bin" render --out "$work/bad.png" 2>&1 >/dev/null); status=$?
+check "render without a scenario or pose: exit 2" test "$status" -eq 2
 for id in 1 6; do
   out=$("$bin" scenario --file "$scenarios/scenario_$id.json" --responder none --json)
   check "scenario $id without a response collides" grep -q '"with": "obstacle"' <<<"$out"
@@ -35,6 +52,8 @@ check "dataset" "$bin" dataset --frames 40 --seed 2 --out "$work/nominal.ermds"
 check "dataset size: header + 40 records" test "$(stat -c %s "$work/nominal.ermds")" -eq $((48 + 40 * 12304))
 "$bin" dataset --frames 40 --seed 2 --out "$work/again.ermds" 2>/dev/null >/dev/null
 check "dataset repeats for a seed" cmp -s "$work/nominal.ermds" "$work/again.ermds"
+"$bin" dataset --frames 40 --seed 3 --out "$work/other.ermds" 2>/dev/null >/dev/null
+check "another seed, other routes, lighting and noise" bash -c "! cmp -s '$work/nominal.ermds' '$work/other.ermds'"
 check "plot" "$bin" plot --file "$scenarios/scenario_6.json" --responder random --seed 4 --out "$work/plot.png"
 check "plot is a PNG" bash -c "head -c 8 '$work/plot.png' | od -An -tx1 | grep -q '89 50 4e 47 0d 0a 1a 0a'"
 check "help" "$bin" --help

@@ -1,6 +1,8 @@
 // The autopilot and closed-loop episodes (issue 4): the no-action responder collides in every
 // scenario, the autopilot drives an hour per direction cleanly, braking and swerving at the
-// trigger behave as the physics says, runs repeat exactly, and leaving the road hits something.
+// trigger behave as the physics says, runs repeat exactly, leaving the road hits something, and
+// the step API with the camera (sim::Simulator) gives the renderer's frames and allocates
+// nothing per step.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -9,8 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "hal/types/image.hpp"
 #include "sim/episode/run.hpp"
+#include "sim/render/lighting.hpp"
 #include "sim/scenario/scenario.hpp"
+#include "sim/simulator/simulator.hpp"
+#include "sim/world/town_map.hpp"
+#include "tests/support/alloc_counter.hpp"
 
 using namespace erm;
 using namespace erm::sim;
@@ -170,5 +177,113 @@ TEST_CASE("steering off the road ends in a collision with the street furniture")
     REQUIRE(run.outcome.end == EndReason::collision);
     REQUIRE(run.outcome.collision->with != HitKind::obstacle);
     REQUIRE(*run.outcome.first_kerb_strike_tick < run.outcome.collision->tick);
+    // Leaving the road (a corner beyond the sidewalk) is recorded on the way, after the kerb.
+    REQUIRE(run.outcome.first_off_road_tick);
+    REQUIRE(*run.outcome.first_off_road_tick >= *run.outcome.first_kerb_strike_tick);
+    REQUIRE(*run.outcome.first_off_road_tick <= run.outcome.collision->tick);
+  }
+}
+
+namespace {
+
+Lighting lighting_of(const ScenarioDraw& d) {
+  return make_lighting(d.sun_elevation_deg, d.sun_azimuth_deg, d.brightness, d.haze);
+}
+
+}  // namespace
+
+TEST_CASE("the step API with the camera: each step renders the frame at the new state") {
+  const Scenario& scenario = suite()[3];  // 4: C red car
+  const ScenarioDraw d = draw(scenario, 2, 0);
+  Simulator simulator(Episode(town(), make_setup(scenario, d)), CameraConfig{}, lighting_of(d),
+                      d.noise_seed);
+  Episode reference(town(), make_setup(scenario, d));
+  Renderer renderer{CameraConfig{}};
+  const std::vector<ObstaclePrimitive> obstacle = render_primitives(reference.obstacle_parts());
+  REQUIRE(obstacle.size() == scenario.obstacle.parts.size());
+  Autopilot a(town().road(), VehicleParams{}, Lane::forward, reference.target_speed_mps());
+  Autopilot b(town().road(), VehicleParams{}, Lane::forward, reference.target_speed_mps());
+  hal::Image frame, expected;
+  for (int i = 0; i < 40; ++i) {
+    const StepResult got = simulator.step(a.act(simulator.vehicle()), Driver::policy, frame);
+    const StepResult want = reference.step(b.act(reference.vehicle()));
+    renderer.render(town(), obstacle, reference.vehicle().pose, lighting_of(d), d.noise_seed,
+                    reference.tick(), expected);
+    REQUIRE(got.done == want.done);
+    REQUIRE(simulator.vehicle().pose.x_m == reference.vehicle().pose.x_m);
+    REQUIRE(frame.sequence == reference.tick());
+    const bool same_frame = frame.pixels == expected.pixels;
+    REQUIRE(same_frame);
+  }
+  // Determinism through the step API: a second simulator from the same draw gives the same
+  // bytes, frame by frame; another draw does not.
+  auto frames_of = [&](const ScenarioDraw& draw_used) {
+    Simulator sim(Episode(town(), make_setup(scenario, draw_used)), CameraConfig{},
+                  lighting_of(draw_used), draw_used.noise_seed);
+    Autopilot autopilot(town().road(), VehicleParams{}, Lane::forward,
+                        sim.episode().target_speed_mps());
+    std::vector<std::uint8_t> bytes;
+    hal::Image image;
+    for (int i = 0; i < 10; ++i) {
+      (void)sim.step(autopilot.act(sim.vehicle()), Driver::policy, image);
+      bytes.insert(bytes.end(), image.pixels.begin(), image.pixels.end());
+    }
+    return bytes;
+  };
+  const bool repeats = frames_of(d) == frames_of(d);
+  REQUIRE(repeats);
+  const bool varies = frames_of(d) != frames_of(draw(scenario, 3, 0));
+  REQUIRE(varies);
+}
+
+TEST_CASE("an episode step allocates nothing after start-up, with and without the camera") {
+  {  // positive control: the counter sees a vector's buffer
+    erm::test::AllocationScope control;
+    std::vector<double> buffer(16, 1.0);
+    REQUIRE(control.allocations() >= 1);
+    REQUIRE(buffer[3] == 1.0);
+  }
+  const Scenario& scenario = suite()[5];  // 6: D blue car, on a curve
+  const ScenarioDraw d = draw(scenario, 1, 0);
+
+  SECTION("physics and autopilot, through the collision and beyond the end") {
+    Episode episode(town(), make_setup(scenario, d));
+    Autopilot autopilot(town().road(), episode.model().params(), episode.lane(),
+                        episode.target_speed_mps());
+    erm::test::AllocationScope scope;
+    int steps = 0;
+    for (; steps < 2000 && !episode.done(); ++steps) {
+      // The responder's ticks mark the trigger (an obstacle-distance query) once.
+      const Driver driver = steps < 100 ? Driver::policy : Driver::responder;
+      (void)episode.step(autopilot.act(episode.vehicle()), driver);
+    }
+    (void)episode.step(autopilot.act(episode.vehicle()));  // after the end: a no-op
+    REQUIRE(scope.allocations() == 0);
+    REQUIRE(episode.outcome().end == EndReason::collision);  // it ran to the end
+    REQUIRE(steps > 100);
+  }
+  SECTION("with the camera rendering into a preallocated image") {
+    Simulator simulator(Episode(town(), make_setup(scenario, d)), CameraConfig{}, lighting_of(d),
+                        d.noise_seed);
+    Autopilot autopilot(town().road(), VehicleParams{}, Lane::forward,
+                        simulator.episode().target_speed_mps());
+    hal::Image frame;
+    erm::test::AllocationScope scope;
+    simulator.render(frame);
+    int steps = 0;
+    for (; steps < 2000 && !simulator.episode().done(); ++steps) {
+      (void)simulator.step(autopilot.act(simulator.vehicle()), Driver::policy, frame);
+    }
+    REQUIRE(scope.allocations() == 0);
+    REQUIRE(simulator.episode().outcome().end == EndReason::collision);
+    REQUIRE(steps > 100);
+  }
+  SECTION("a nominal drive") {
+    Episode episode(town(), NominalStart{0.3, Lane::backward, 30.0 / 3.6, 30.0});
+    Autopilot autopilot(town().road(), episode.model().params(), Lane::backward, 30.0 / 3.6);
+    erm::test::AllocationScope scope;
+    while (!episode.done()) (void)episode.step(autopilot.act(episode.vehicle()));
+    REQUIRE(scope.allocations() == 0);
+    REQUIRE(episode.outcome().ticks == 600);
   }
 }

@@ -214,6 +214,28 @@ TEST_CASE("geometry: road below, sky above, an obstacle centred and shrinking wi
   CHECK(near_row.width_px / far_row.width_px == Approx(2.0).epsilon(0.1));
 }
 
+TEST_CASE("the field of view is configurable: a narrower one magnifies by the tangent ratio",
+          "[render]") {
+  const Pose2 pose = pose_before_a(40.0);
+  auto face_width_px = [&](double fov_deg) {
+    CameraConfig camera = quiet_camera(4);
+    camera.horizontal_fov_deg = fov_deg;
+    Renderer renderer(camera);
+    const ObstaclePrimitive box[] = {green_box_ahead(pose, camera, 20.0)};
+    const Image with = render(renderer, pose, box), without = render(renderer, pose);
+    double full = 0.0;
+    for (std::size_t r = 0; r < erm::hal::kImageHeight; ++r) {
+      for (std::size_t c = 0; c < erm::hal::kImageWidth; ++c)
+        full = std::max(full, green_excess(with, r, c));
+    }
+    return widest_green_row(with, without, full).width_px;
+  };
+  // 1.8 m at 20 m: 1.8 / 20 * 32 / tan(fov / 2) pixels.
+  const double wide = face_width_px(90.0), narrow = face_width_px(60.0);
+  CHECK(wide == Approx(2.88).epsilon(0.1));
+  CHECK(narrow == Approx(2.88 * std::sqrt(3.0)).epsilon(0.1));  // tan 45 / tan 30
+}
+
 // Shimmer is flicker: a pixel jumping as an edge crosses it. The mean |frame-to-frame
 // difference| cannot show it: an edge sweeping over a pixel changes it by the same total
 // whether in one jump (one sample) or in nine steps of a ninth (3 x 3), and at 0.05 m per frame

@@ -230,6 +230,61 @@ TEST_CASE("ground bands across the road", "[world][ground]") {
   REQUIRE(kind_at(s, 4.5) == GroundKind::sidewalk);
 }
 
+TEST_CASE("uniform_ground_kind names a band only when the whole range lies inside it",
+          "[world][ground]") {
+  REQUIRE(uniform_ground_kind(0.5, 3.0) == GroundKind::lane);
+  REQUIRE(uniform_ground_kind(4.0, 5.5) == GroundKind::sidewalk);
+  REQUIRE(uniform_ground_kind(6.0, 1e6) == GroundKind::verge);
+  REQUIRE(uniform_ground_kind(3.27, 3.38) == GroundKind::edge_marking);
+  REQUIRE_FALSE(uniform_ground_kind(0.0, 0.05));   // the dashes depend on s
+  REQUIRE_FALSE(uniform_ground_kind(3.0, 3.3));    // lane into edge line
+  REQUIRE_FALSE(uniform_ground_kind(3.0, 3.45));   // lane, edge line, gutter: lane at both ends
+  REQUIRE_FALSE(uniform_ground_kind(5.5, 6.0));    // sidewalk into verge
+  REQUIRE_FALSE(uniform_ground_kind(0.2, xs::kEdgeLineInner_m));  // a boundary itself is out
+}
+
+// The renderer asks TownMap::ground_at (through the grid) for every ground ray: it must answer
+// exactly as ground_at on the road, or frames would change.
+TEST_CASE("the ground grid answers exactly as ground_at", "[world][ground]") {
+  const TownMap& map = town();
+  const RoadLoop& road = map.road();
+  // Most cells answer without a projection; the rest mostly with one piece's.
+  INFO("uniform " << map.ground_grid().uniform_fraction() << ", one piece "
+                  << map.ground_grid().single_piece_fraction());
+  REQUIRE(map.ground_grid().uniform_fraction() > 0.9);
+  REQUIRE(map.ground_grid().uniform_fraction() + map.ground_grid().single_piece_fraction() > 0.99);
+  std::mt19937 rng(5);
+  std::size_t checked = 0;
+  const auto same = [&](Vec2 p) {
+    const GroundSample grid = map.ground_at(p), direct = ground_at(road, p);
+    ++checked;
+    return grid.kind == direct.kind && grid.colour == direct.colour &&
+           grid.height_m == direct.height_m;
+  };
+  // Across the road everywhere along it, densely enough to cross every band edge and dash end
+  // (and so every kind of cell: uniform, one piece, unknown), plus points all over the map,
+  // beyond the grid included.
+  for (int i = 0; i < 200000; ++i) {
+    const Vec2 p = road.offset_point(uniform(rng, 0.0, road.length_m()), uniform(rng, -12.0, 12.0));
+    CAPTURE(p.x, p.y);
+    REQUIRE(same(p));
+  }
+  for (int i = 0; i < 100000; ++i) {
+    const Vec2 p{uniform(rng, -300.0, 650.0), uniform(rng, -300.0, 750.0)};
+    CAPTURE(p.x, p.y);
+    REQUIRE(same(p));
+  }
+  // Grid lines themselves (cell boundaries of both grids) near the start of the loop.
+  for (int i = -200; i <= 200; ++i) {
+    for (int j = -40; j <= 40; ++j) {
+      const Vec2 p = road.grid_origin() + Vec2{0.25 * (i + 800), 0.25 * (j + 360)};
+      CAPTURE(p.x, p.y);
+      REQUIRE(same(p));
+    }
+  }
+  REQUIRE(checked > 300000);
+}
+
 TEST_CASE("the obstacle-like colour rule", "[world][colour]") {
   REQUIRE(is_obstacle_like({0, 200, 0}));      // green car
   REQUIRE(is_obstacle_like({220, 20, 20}));    // red car

@@ -9,5 +9,6 @@ int detect_command(int argc, const char* const* argv);     // replay the detecto
 int sample_command(int argc, const char* const* argv);     // synthetic errors from a distribution
 int train_command(int argc, const char* const* argv);      // the VAE from nominal frames
 int infer_command(int argc, const char* const* argv);      // one frame through the VAE: e_t, reconstruction
+int quantize_command(int argc, const char* const* argv);   // the float VAE -> the int8 blob
 
 }  // namespace erm::tools

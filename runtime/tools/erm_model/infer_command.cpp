@@ -4,11 +4,13 @@
 #include <iostream>
 #include <memory>
 
+#include "algorithms/int8/int8_vae.hpp"
 #include "algorithms/vae/float_vae.hpp"
 #include "runtime/cli/args.hpp"
 #include "runtime/cli/json_writer.hpp"
 #include "runtime/cli/number_file.hpp"
 #include "runtime/cli/png_io.hpp"
+#include "runtime/model_io/int8_file.hpp"
 #include "runtime/model_io/vae_file.hpp"
 #include "runtime/tools/erm_model/commands.hpp"
 
@@ -18,7 +20,7 @@ int infer_command(int argc, const char* const* argv) {
   cli::Args args("erm-model infer",
                  "Reconstructs a 64x64 RGB PNG with the VAE (z = mu unless --sample) and prints e_t,\n"
                  "the mean squared pixel error on the 0-255 scale (the detector's input).");
-  args.required("model", "MODEL", "the VAE, .safetensors (erm-model train, or PyTorch's state_dict)")
+  args.required("model", "MODEL", "the VAE: .safetensors (float; erm-model train or PyTorch's state_dict) or .ermq (int8)")
       .required("image", "PNG", "a 64x64 RGB (or grey/palette, converted) PNG")
       .option("out", "PNG", "write the reconstruction here")
       .option("scale", "K", "scale the written reconstruction up K times", "1")
@@ -34,25 +36,43 @@ int infer_command(int argc, const char* const* argv) {
   auto frame = std::make_unique<hal::Image>();
   std::copy(png.pixels.begin(), png.pixels.end(), frame->pixels.begin());
 
-  auto vae = std::make_unique<vae::FloatVae>(model_io::read_vae(args.get("model")).value().parameters);
-  if (args.given("sample")) vae->sample_latent(static_cast<std::uint64_t>(args.get_int("sample", 0, 0x7FFF'FFFF'FFFF'FFFF)));
-  const auto error = vae->reconstruction_error(*frame);
-  if (!error.ok()) throw cli::InputError(args.get("model") + ": the reconstruction is not finite (NaN or Inf weights?)");
+  // .ermq: the int8 model the firmware runs; anything else: the float model in safetensors.
+  const std::string model_path = args.get("model");
+  const bool is_int8 = model_path.size() >= 5 && model_path.compare(model_path.size() - 5, 5, ".ermq") == 0;
+  std::vector<float> recon(hal::kImageValues), mu;
+  double error = 0.0;
+  if (is_int8) {
+    if (args.given("sample")) throw cli::UsageError("--sample: the int8 model runs z = mu only");
+    auto model = std::make_unique<int8::Int8Vae>(model_io::read_int8_model(model_path).value());
+    error = model->reconstruction_error(*frame).value();
+    for (std::size_t k = 0; k < recon.size(); ++k) recon[k] = static_cast<float>(model->reconstruction()[k]) / 255.0f;
+    const auto m = model->mu();
+    mu.assign(m.begin(), m.end());
+  } else {
+    auto model = std::make_unique<vae::FloatVae>(model_io::read_vae(model_path).value().parameters);
+    if (args.given("sample")) model->sample_latent(static_cast<std::uint64_t>(args.get_int("sample", 0, 0x7FFF'FFFF'FFFF'FFFF)));
+    const auto e = model->reconstruction_error(*frame);
+    if (!e.ok()) throw cli::InputError(model_path + ": the reconstruction is not finite (NaN or Inf weights?)");
+    error = e.value();
+    recon.assign(model->reconstruction().begin(), model->reconstruction().end());
+    mu.assign(model->mu().begin(), model->mu().end());
+  }
 
   if (args.given("out")) {
-    cli::RgbImage recon(png.width, png.height);
-    for (std::size_t k = 0; k < recon.pixels.size(); ++k)
-      recon.pixels[k] = static_cast<std::uint8_t>(std::lround(255.0f * vae->reconstruction()[k]));
-    cli::write_png(args.get("out"), scale > 1 ? cli::scale_nearest(recon, scale) : recon);
+    cli::RgbImage image(png.width, png.height);
+    for (std::size_t k = 0; k < image.pixels.size(); ++k)
+      image.pixels[k] = static_cast<std::uint8_t>(std::lround(255.0f * recon[k]));
+    cli::write_png(args.get("out"), scale > 1 ? cli::scale_nearest(image, scale) : image);
   }
   if (args.given("json")) {
     cli::JsonWriter json(std::cout);
-    json.begin_object().field("error", error.value()).field("image", args.get("image")).field("model", args.get("model"));
+    json.begin_object().field("error", error).field("image", args.get("image")).field("model", model_path)
+        .field("precision", is_int8 ? "int8" : "float");
     json.key("mu").begin_array();
-    for (float m : vae->mu()) json.value(static_cast<double>(m));
+    for (float m : mu) json.value(static_cast<double>(m));
     json.end_array().end_object();
   } else {
-    std::cout << "e_t " << error.value() << "\n";
+    std::cout << "e_t " << error << "\n";
   }
   return 0;
 }

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
       {"sample", erm::tools::sample_command, "draw synthetic errors from a distribution"},
       {"train", erm::tools::train_command, "train the VAE on nominal frames (erm-sim dataset)"},
       {"infer", erm::tools::infer_command, "one PNG through the VAE: e_t and the reconstruction"},
+      {"quantize", erm::tools::quantize_command, "the float VAE -> the int8 model blob (.ermq)"},
   };
   return erm::cli::run_subcommands(
       "erm-model", "Prepares what the firmware loads: the VAE and its detection thresholds.",

@@ -3,10 +3,11 @@
 
 namespace erm::sim_tool {
 
-int render_command(int argc, const char* const* argv);         // one camera frame of a scenario
+int render_command(int argc, const char* const* argv);         // one camera frame: a scenario or a pose
 int contact_sheet_command(int argc, const char* const* argv);  // the nine scenarios in one picture
 int scenario_command(int argc, const char* const* argv);       // one run in-process, its outcome
 int dataset_command(int argc, const char* const* argv);        // nominal driving frames for training
 int plot_command(int argc, const char* const* argv);           // one run drawn from above
+int error_profile_command(int argc, const char* const* argv);  // the VAE's e_t along the nine approaches
 
 }  // namespace erm::sim_tool

@@ -5,10 +5,11 @@
 
 int main(int argc, char** argv) {
   static constexpr erm::cli::Subcommand kCommands[] = {
-      {"render", erm::sim_tool::render_command, "a scenario's camera frame at a distance -> PNG"},
+      {"render", erm::sim_tool::render_command, "a camera frame: a scenario at a distance, or a bare pose -> PNG"},
       {"contact-sheet", erm::sim_tool::contact_sheet_command, "all scenarios at their trigger distance -> one PNG"},
       {"scenario", erm::sim_tool::scenario_command, "one run with the responder none|random; its outcome"},
       {"plot", erm::sim_tool::plot_command, "one run drawn from above (road, obstacle, path by driver) -> PNG"},
+      {"error-profile", erm::sim_tool::error_profile_command, "the VAE's e_t along every approach, with and without the obstacle"},
       {"dataset", erm::sim_tool::dataset_command, "nominal driving frames for VAE training -> dataset file"},
   };
   return erm::cli::run_subcommands("erm-sim", "The vehicle simulator's host tool.", kCommands, argc, argv);

@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# Regenerates the shipped VAE and everything derived from it, in one command:
+#   1. a nominal dataset: erm-sim dataset (one simulated hour, 72,000 frames, seed 1);
+#   2. training: erm-model train (batch 32, Adam 1e-3, KL weight 1) -> runtime/models/vae.safetensors,
+#      its model card vae.card.json;
+#   3. the nine scenarios' error profiles: erm-sim error-profile (e_t with and without the
+#      obstacle along each approach) -> nominal errors per location;
+#   4. ULe per location: erm-model calibrate (Burr III, rho = 0.995, METHOD.md section 4)
+#      -> runtime/models/vae.thresholds.json;
+#   5. the int8 model: erm-model quantize (calibrated on 512 nominal frames) -> vae.ermq, its
+#      accuracy report vae.quantize.json;
+#   6. the figures with those thresholds, and the int8 model's agreement along the same runs
+#      -> docs/images/vae_error_vs_distance.png, docs/images/vae_reconstructions.png,
+#      runtime/models/vae.profile.json.
+# With SKIP_TRAIN=1 steps 1-2 are skipped (re-derive everything from the committed model).
+# usage: toolchain/ship-model.sh BIN_DIR [EPOCHS]      (work files in build/ship-model/)
+# Takes about EPOCHS x 2.5 min on the 2-core machine, plus a minute for the dataset.
+set -euo pipefail
+bin="$1"
+epochs="${2:-12}"
+work=build/ship-model
+models=runtime/models
+mkdir -p "$work" "$models" docs/images
+
+dataset="$work/nominal_72k_seed1.ermds"
+if [ ! -s "$dataset" ]; then
+  echo "== 1. nominal dataset (72,000 frames)"
+  "$bin/erm-sim" dataset --frames 72000 --seed 1 --out "$dataset"
+fi
+
+if [ "${SKIP_TRAIN:-0}" != 1 ]; then
+  echo "== 2. train $epochs epochs"
+  "$bin/erm-model" train --dataset "$dataset" --out "$models/vae.safetensors" --epochs "$epochs" \
+    --checkpoint "$work/vae.ckpt.safetensors" --revision "$(git rev-parse HEAD 2>/dev/null || echo unknown)"
+fi
+
+calibrate_all() {
+  echo "== 4. ULe per location (Burr III, rho = 0.995)"
+  local out="$models/vae.thresholds.json" first=1
+  {
+    printf '{\n  "format": "erm-thresholds/1",\n  "model": "vae.safetensors",\n'
+    printf '  "distribution": "burr3",\n  "rho": 0.995,\n'
+    printf '  "source": "nominal e_t along the scenarios'"'"' approaches without their obstacles (erm-sim error-profile)",\n'
+    printf '  "locations": {'
+    for file in "$work"/profile/nominal_errors_*.txt; do
+      local location json ule n
+      location=$(basename "$file" .txt | sed 's/nominal_errors_//')
+      json=$("$bin/erm-model" calibrate --errors "$file" --dist burr3 --rho 0.995 --json)
+      ule=$(sed -n 's/.*"ule": \([0-9.e+-]*\).*/\1/p' <<<"$json")
+      n=$(sed -n 's/.*"n": \([0-9]*\).*/\1/p' <<<"$json")
+      [ "$first" -eq 1 ] || printf ','
+      first=0
+      printf '\n    "%s": {"ule": %s, "n": %s}' "$location" "$ule" "$n"
+    done
+    printf '\n  }\n}\n'
+  } >"$out"
+  cat "$out"
+}
+
+echo "== 3. error profiles of the nine scenarios"
+"$bin/erm-sim" error-profile --model "$models/vae.safetensors" --runs 5 --out-dir "$work/profile"
+calibrate_all
+echo "== 5. int8 model"
+"$bin/erm-model" quantize --model "$models/vae.safetensors" --calib "$dataset" --out "$models/vae.ermq"
+"$bin/erm-model" quantize --model "$models/vae.safetensors" --calib "$dataset" --out "$models/vae.ermq" --json \
+  >"$models/vae.quantize.json"
+echo "== 6. figures with the thresholds; int8 agreement"
+"$bin/erm-sim" error-profile --model "$models/vae.safetensors" --runs 5 --out-dir "$work/profile" \
+  --thresholds "$models/vae.thresholds.json" --int8 "$models/vae.ermq" --json | tee "$work/profile.json"
+cp "$work/profile/error_vs_distance.png" docs/images/vae_error_vs_distance.png
+cp "$work/profile/reconstructions.png" docs/images/vae_reconstructions.png
+cp "$work/profile.json" "$models/vae.profile.json"
+echo "shipped: $models/vae.safetensors, vae.card.json, vae.thresholds.json, vae.ermq, vae.quantize.json,"
+echo "         vae.profile.json; figures in docs/images/"
