@@ -62,6 +62,30 @@ check "infer JSON has error" grep -qE '"error": [0-9]' <<<"$out"
 check "reconstruction written" test -s "$work/recon.png"
 check "text output" grep -qE '^e_t [0-9]' <<<"$("$model_bin" infer --model "$work/m.safetensors" --image "$work/frame.png")"
 
+# The int8 model: quantize (report with per-layer SQNR), infer on it, and its agreement along an approach.
+out=$("$model_bin" quantize --model "$work/m.safetensors" --calib "$work/ds.bin" --out "$work/m.ermq" \
+  --frames 16 --check-frames 8 --json)
+check "quantize JSON has per-layer SQNR" grep -qE '"sqnr_db": [0-9-]' <<<"$out"
+check "blob written" test -s "$work/m.ermq"
+out=$("$model_bin" infer --model "$work/m.ermq" --image "$work/frame.png" --json)
+check "int8 infer JSON" grep -qE '"precision": "int8"' <<<"$out"
+mkdir -p "$work/one"
+cp "$scenarios/scenario_1.json" "$work/one/"
+printf '{"locations": {"A": {"ule": 300}}}\n' >"$work/thresholds.json"
+"$sim_bin" error-profile --model "$work/m.safetensors" --int8 "$work/m.ermq" --scenarios "$work/one" --runs 1 \
+  --thresholds "$work/thresholds.json" --out-dir "$work/profile" 2>/dev/null
+check "profile figures" test -s "$work/profile/error_vs_distance.png" -a -s "$work/profile/reconstructions.png"
+check "nominal errors of location A" test -s "$work/profile/nominal_errors_A.txt"
+check "profile.json has the int8 agreement" grep -qE '"same_decision_fraction": [0-9]' "$work/profile/profile.json"
+printf '{"locations": {"A": {"ule": "high"}}}\n' >"$work/bad_thresholds.json"
+expect_error 1 'bad_thresholds\.json.*locations\.A\.ule' -- "$sim_bin" error-profile --model "$work/m.safetensors" \
+  --scenarios "$work/one" --thresholds "$work/bad_thresholds.json" --out-dir "$work/profile"
+expect_error 2 'percentile: must be in \(0\.9, 1\], got 0\.5' -- "$model_bin" quantize --model "$work/m.safetensors" \
+  --calib "$work/ds.bin" --out "$work/x.ermq" --percentile 0.5
+cp "$work/m.ermq" "$work/flipped.ermq"
+printf '\x01' | dd of="$work/flipped.ermq" bs=1 seek=100000 conv=notrunc 2>/dev/null
+expect_error 1 'flipped\.ermq: .*CRC' -- "$model_bin" infer --model "$work/flipped.ermq" --image "$work/frame.png"
+
 # Bad input: one line each, naming what is wrong.
 "$sim_bin" render --scenario "$scenarios/scenario_1.json" --scale 2 --out "$work/big.png" >/dev/null
 expect_error 1 'big\.png: 128x128 pixels; the VAE reads 64x64' -- "$model_bin" infer --model "$work/m.safetensors" --image "$work/big.png"

@@ -46,6 +46,7 @@ namespace erm::sim_tool {
 namespace {
 
 constexpr double kBinWidth_m = 1.0;
+constexpr double kRiseFactor = 1.2;
 
 struct Tick {
   double distance_m;  // along the lane, centre to centre
@@ -115,8 +116,12 @@ std::vector<Tick> profile_run(const sim::Scenario& scenario, std::uint64_t seed,
 struct Profile {
   const sim::Scenario* scenario = nullptr;
   std::vector<double> bin_distance, band_lo, band_hi, obstacle_median;
-  double nominal_p99 = 0.0;     // over every nominal tick of the scenario's runs
-  double rise_distance_m = 0.0;  // farthest distance from which the median stays above nominal_p99
+  double nominal_p99 = 0.0;  // over every nominal tick of the scenario's runs
+  // Farthest distance from which the obstacle's median e_t stays, all the way in, above
+  // kRiseFactor x the nominal band's top at the same place: the obstacle's own signal.
+  double rise_distance_m = 0.0;
+  // The same against the run's nominal p99 (what a single threshold for the place would see).
+  double above_p99_distance_m = 0.0;
   double obstacle_peak = 0.0;
 };
 
@@ -144,9 +149,11 @@ Profile summarise(const sim::Scenario& s, const std::vector<std::vector<Tick>>& 
     p.band_hi.push_back(values.back());
     p.obstacle_median.push_back(cli::quantile_sorted(obstacle, 0.5));
   }
-  // Bins ascend in distance: walk outwards from the obstacle while the median is above the band.
-  for (std::size_t k = 0; k < p.bin_distance.size() && p.obstacle_median[k] > p.nominal_p99; ++k)
+  // Bins ascend in distance: walk outwards from the obstacle while the median stays above.
+  for (std::size_t k = 0; k < p.bin_distance.size() && p.obstacle_median[k] > kRiseFactor * p.band_hi[k]; ++k)
     p.rise_distance_m = p.bin_distance[k] + 0.5 * kBinWidth_m;
+  for (std::size_t k = 0; k < p.bin_distance.size() && p.obstacle_median[k] > p.nominal_p99; ++k)
+    p.above_p99_distance_m = p.bin_distance[k] + 0.5 * kBinWidth_m;
   return p;
 }
 
@@ -165,7 +172,8 @@ void draw_profiles(const std::vector<Profile>& profiles, const std::map<char, do
   const int rows = (static_cast<int>(profiles.size()) + kColumns - 1) / kColumns;
   cli::RgbImage image(kColumns * kPanelW, rows * kPanelH + 24, {245, 245, 245});
   cli::draw_text(image, 8, 8,
-                 "e_t against distance to the obstacle: median with obstacle (red), nominal band at the same places (grey), ULe (blue)",
+                 "Error against distance to the obstacle: median with the obstacle (red), without it at the same places (grey band), "
+                 "run p99 (grey dashes), ULe (blue)",
                  {30, 30, 30});
   for (std::size_t k = 0; k < profiles.size(); ++k) {
     const Profile& p = profiles[k];
@@ -177,7 +185,7 @@ void draw_profiles(const std::vector<Profile>& profiles, const std::map<char, do
                      kPanelW, kPanelH, {0.0, x_max}, {0.0, 1.1 * y_max});
     std::string title = std::to_string(p.scenario->id) + " " + p.scenario->obstacle.type + " at " + p.scenario->location;
     std::replace(title.begin(), title.end(), '_', ' ');
-    chart.frame(title, "distance to obstacle, m", "e_t");
+    chart.frame(title, "distance to obstacle, m", "error");
     chart.band(p.bin_distance, p.band_lo, p.band_hi, {200, 200, 200});
     chart.horizontal(p.nominal_p99, {120, 120, 120}, true);
     if (auto it = ule.find(p.scenario->location); it != ule.end()) chart.horizontal(it->second, {40, 80, 220}, true);
@@ -313,7 +321,8 @@ int error_profile_command(int argc, const char* const* argv) {
     for (const auto& p : profiles) {
       json.begin_object().field("id", p.scenario->id).field("location", std::string(1, p.scenario->location))
           .field("obstacle", p.scenario->obstacle.type).field("nominal_p99", p.nominal_p99)
-          .field("obstacle_peak", p.obstacle_peak).field("rise_distance_m", p.rise_distance_m).end_object();
+          .field("obstacle_peak", p.obstacle_peak).field("rise_distance_m", p.rise_distance_m)
+          .field("above_p99_distance_m", p.above_p99_distance_m).end_object();
     }
     json.end_array();
     json.key("nominal_by_location").begin_object();
