@@ -9,15 +9,42 @@
 namespace erm::int8 {
 
 ERM_INT8_CLONES
-void requantize_channels(const std::int32_t* acc, const std::int32_t* bias, const QuantizedMultiplier* m,
-                         std::int32_t zero_point, std::int32_t lo, std::size_t channels, std::uint8_t* out) noexcept {
-  for (std::size_t c = 0; c < channels; ++c)
-    out[c] = static_cast<std::uint8_t>(requantize(acc[c] + bias[c], m[c], zero_point, lo, 127) + 128);
+void requantize_channels(const std::int32_t* acc, const ChannelRequant& q, std::int32_t zero_point, std::int32_t lo,
+                         std::size_t channels, std::uint8_t* out) noexcept {
+  const std::int32_t* bias = q.bias;
+  const std::int32_t* multiplier = q.multiplier;
+  const std::int32_t* left = q.left;
+  const std::int32_t* right = q.right;
+  for (std::size_t c = 0; c < channels; ++c) {
+    const auto x = static_cast<std::int32_t>(static_cast<std::uint32_t>(acc[c] + bias[c]) << left[c]);
+    // saturating_rounding_doubling_high_mul
+    const std::int64_t ab = static_cast<std::int64_t>(x) * multiplier[c];
+    const std::int64_t nudge = ab >= 0 ? (1LL << 30) : (1 - (1LL << 30));
+    const auto high = static_cast<std::int32_t>((ab + nudge) / (1LL << 31));
+    // rounding_divide_by_pot
+    const auto mask = static_cast<std::int32_t>((1u << right[c]) - 1u);
+    const std::int32_t remainder = high & mask;
+    const std::int32_t threshold = (mask >> 1) + (high < 0 ? 1 : 0);
+    std::int32_t v = (high >> right[c]) + (remainder > threshold ? 1 : 0) + zero_point;
+    v = v < lo ? lo : v;
+    v = v > 127 ? 127 : v;
+    out[c] = static_cast<std::uint8_t>(v + 128);
+  }
 }
 
 ERM_INT8_CLONES
-void accumulate(const std::int32_t* products, std::size_t channels, std::int32_t* acc) noexcept {
-  for (std::size_t o = 0; o < channels; ++o) acc[o] += products[o];
+void scatter_taps(const std::int32_t* products, int row_pixels, int kernel, int stride, int out_size,
+                  std::size_t channels, std::int32_t* acc_row) noexcept {
+  const std::size_t taps = static_cast<std::size_t>(kernel * kernel) * channels;
+  for (int ix = 0; ix < row_pixels; ++ix) {
+    const std::int32_t* d = products + static_cast<std::size_t>(ix) * taps;
+    for (int ky = 0; ky < kernel; ++ky)
+      for (int kx = 0; kx < kernel; ++kx) {
+        const std::int32_t* tap = d + static_cast<std::size_t>(ky * kernel + kx) * channels;
+        std::int32_t* acc = acc_row + (static_cast<std::size_t>(ky * out_size + stride * ix + kx)) * channels;
+        for (std::size_t o = 0; o < channels; ++o) acc[o] += tap[o];
+      }
+  }
 }
 
 }  // namespace erm::int8

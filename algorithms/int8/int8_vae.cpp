@@ -81,6 +81,13 @@ void Int8Vae::prepare(std::size_t layer) {
   } else {
     for (std::size_t c = 0; c < column_sums.size(); ++c) biases_.push_back(q.bias[c] - input_offset * column_sums[c]);
   }
+  // The multipliers as arrays for the vectorised requantisation (epilogue.hpp).
+  p.multiplier = biases_.size();
+  for (const auto& qm : q.multipliers) biases_.push_back(qm.multiplier);
+  p.left_shift = biases_.size();
+  for (const auto& qm : q.multipliers) biases_.push_back(qm.shift > 0 ? qm.shift : 0);
+  p.right_shift = biases_.size();
+  for (const auto& qm : q.multipliers) biases_.push_back(qm.shift > 0 ? 0 : -qm.shift);
   p.output_zero_point = q.output.zero_point;
   p.lo = l.relu ? q.output.zero_point : -128;
 }
@@ -88,8 +95,9 @@ void Int8Vae::prepare(std::size_t layer) {
 void Int8Vae::requantize_row(std::size_t layer, std::size_t channel_count, const std::int32_t* acc,
                              std::uint8_t* out) noexcept {
   const Prepared& p = prepared_[layer];
-  requantize_channels(acc, biases_.data() + p.bias, model_.layers[layer].multipliers.data(), p.output_zero_point, p.lo,
-                      channel_count, out);
+  const ChannelRequant q{biases_.data() + p.bias, biases_.data() + p.multiplier, biases_.data() + p.left_shift,
+                         biases_.data() + p.right_shift};
+  requantize_channels(acc, q, p.output_zero_point, p.lo, channel_count, out);
 }
 
 void Int8Vae::run_conv(std::size_t layer, const std::uint8_t* in, std::uint8_t* out) noexcept {
@@ -128,17 +136,13 @@ void Int8Vae::run_deconv(std::size_t layer, const std::uint8_t* in, std::uint8_t
     kernel_->gemm(in + sz(iy * g.in_size) * sz(g.in_channels), sz(g.in_channels), weights_.data() + p.weights,
                   g.in_size, p.gemm_cols, p.gemm_depth, products_.data(), taps);
     if (p.has_tap_correction)
-      for (int ix = 0; ix < g.in_size; ++ix) accumulate(biases_.data() + p.tap_correction, taps, products_.data() + sz(ix) * taps);
-    for (int ix = 0; ix < g.in_size; ++ix) {
-      const std::int32_t* d = products_.data() + sz(ix) * taps;
-      for (int ky = 0; ky < g.kernel; ++ky)
-        for (int kx = 0; kx < g.kernel; ++kx) {
-          const std::size_t tap = sz(ky * g.kernel + kx) * channels;
-          std::int32_t* acc = accumulators_.data() +
-                              (sz(g.stride * iy + ky) * sz(g.out_size) + sz(g.stride * ix + kx)) * channels;
-          accumulate(d + tap, channels, acc);
-        }
-    }
+      for (int ix = 0; ix < g.in_size; ++ix) {
+        std::int32_t* d = products_.data() + sz(ix) * taps;
+        const std::int32_t* correction = biases_.data() + p.tap_correction;
+        for (std::size_t t = 0; t < taps; ++t) d[t] += correction[t];
+      }
+    scatter_taps(products_.data(), g.in_size, g.kernel, g.stride, g.out_size, channels,
+                 accumulators_.data() + sz(g.stride * iy) * sz(g.out_size) * channels);
   }
   for (std::size_t px = 0; px < sz(g.out_pixels()); ++px)
     requantize_row(layer, channels, accumulators_.data() + px * channels, out + px * channels);

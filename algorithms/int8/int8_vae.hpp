@@ -78,6 +78,7 @@ class Int8Vae {
     std::size_t weights = 0;          // offset into weights_ (packed for the kernel)
     std::size_t bias = 0;             // offset into biases_: per output channel, zero points folded in
     std::size_t tap_correction = 0;   // deconv: per GEMM column, into biases_
+    std::size_t multiplier = 0, left_shift = 0, right_shift = 0;  // per output channel, into biases_
     bool has_tap_correction = false;
     std::int32_t output_zero_point = 0, lo = -128;
     int gemm_cols = 0, gemm_depth = 0;
@@ -93,7 +94,7 @@ class Int8Vae {
   std::array<Prepared, kLayerCount> prepared_{};
   std::array<std::size_t, kLayerCount + 1> activation_offset_{};  // [0]: the input
   std::vector<std::int8_t> weights_;
-  std::vector<std::int32_t> biases_;
+  std::vector<std::int32_t> biases_;  // biases, corrections, requantisation parameters
 
   std::array<std::uint8_t, arena::activation_values()> activations_{};
   std::array<std::uint8_t, arena::patch_values()> patches_{};

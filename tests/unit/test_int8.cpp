@@ -10,6 +10,7 @@
 #include <memory>
 #include <vector>
 
+#include "algorithms/int8/epilogue.hpp"
 #include "algorithms/int8/gemm.hpp"
 #include "algorithms/int8/int8_vae.hpp"
 #include "algorithms/int8/quantizer.hpp"
@@ -129,6 +130,34 @@ TEST_CASE("fixed-point primitives: TFLite's rounding, against exact arithmetic",
   CHECK(quantize_multiplier(0.0).multiplier == 0);
   CHECK(requantize(1000, quantize_multiplier(0.5), 3, -128, 127) == 127);
   CHECK(requantize(-1000, quantize_multiplier(0.01), 0, -5, 127) == -5);
+}
+
+TEST_CASE("the vectorised requantisation equals requantize() bit for bit", "[int8]") {
+  base::SplitMix64 rng(17);
+  constexpr std::size_t n = 4096;
+  std::vector<std::int32_t> acc(n), bias(n), mult(n), left(n), right(n);
+  std::vector<QuantizedMultiplier> m(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double real = std::exp(-14.0 * rng.uniform()) * (k % 7 == 0 ? 40.0 : 1.0);  // some left shifts
+    m[k] = quantize_multiplier(real);
+    mult[k] = m[k].multiplier;
+    left[k] = m[k].shift > 0 ? m[k].shift : 0;
+    right[k] = m[k].shift > 0 ? 0 : -m[k].shift;
+    const int span = left[k] > 0 ? 1 << (24 - left[k]) : 1 << 24;  // keep the left shift in range
+    acc[k] = static_cast<std::int32_t>(rng.next() % static_cast<std::uint64_t>(2 * span)) - span;
+    bias[k] = static_cast<std::int32_t>(rng.next() % 2001) - 1000;
+  }
+  acc[1] = 0;
+  acc[2] = -1;
+  for (const std::int32_t zero_point : {-128, -3, 0, 77}) {
+    std::vector<std::uint8_t> got(n);
+    requantize_channels(acc.data(), {bias.data(), mult.data(), left.data(), right.data()}, zero_point, -128, n, got.data());
+    for (std::size_t k = 0; k < n; ++k)
+      REQUIRE(got[k] == static_cast<std::uint8_t>(requantize(acc[k] + bias[k], m[k], zero_point, -128, 127) + 128));
+    requantize_channels(acc.data(), {bias.data(), mult.data(), left.data(), right.data()}, zero_point, zero_point, n, got.data());
+    for (std::size_t k = 0; k < n; ++k)  // as after a ReLU: clamped at the zero point
+      REQUIRE(got[k] == static_cast<std::uint8_t>(requantize(acc[k] + bias[k], m[k], zero_point, zero_point, 127) + 128));
+  }
 }
 
 TEST_CASE("every GEMM kernel is bit-exact with the reference", "[int8][gemm]") {
