@@ -35,15 +35,17 @@ void requantize_channels(const std::int32_t* acc, const ChannelRequant& q, std::
 ERM_INT8_CLONES
 void scatter_taps(const std::int32_t* products, int row_pixels, int kernel, int stride, int out_size,
                   std::size_t channels, std::int32_t* acc_row) noexcept {
+  // A kernel row's taps (kx = 0..kernel-1, all channels) land on consecutive output pixels,
+  // and both sides keep channels innermost: one run of kernel x channels values per (ix, ky).
   const std::size_t taps = static_cast<std::size_t>(kernel * kernel) * channels;
+  const std::size_t run = static_cast<std::size_t>(kernel) * channels;
   for (int ix = 0; ix < row_pixels; ++ix) {
     const std::int32_t* d = products + static_cast<std::size_t>(ix) * taps;
-    for (int ky = 0; ky < kernel; ++ky)
-      for (int kx = 0; kx < kernel; ++kx) {
-        const std::int32_t* tap = d + static_cast<std::size_t>(ky * kernel + kx) * channels;
-        std::int32_t* acc = acc_row + (static_cast<std::size_t>(ky * out_size + stride * ix + kx)) * channels;
-        for (std::size_t o = 0; o < channels; ++o) acc[o] += tap[o];
-      }
+    for (int ky = 0; ky < kernel; ++ky) {
+      const std::int32_t* src = d + static_cast<std::size_t>(ky) * run;
+      std::int32_t* acc = acc_row + static_cast<std::size_t>(ky * out_size + stride * ix) * channels;
+      for (std::size_t t = 0; t < run; ++t) acc[t] += src[t];
+    }
   }
 }
 
