@@ -48,6 +48,8 @@ erm_unit_test(erm_test_vae_model SOURCES unit/test_vae_model.cpp LIBS erm_vae er
 erm_unit_test(erm_test_safetensors SOURCES unit/test_safetensors.cpp LIBS erm_safetensors)
 erm_unit_test(erm_test_vae_file SOURCES unit/test_vae_file.cpp LIBS erm_vae_file)
 erm_unit_test(erm_test_model_blob SOURCES unit/test_model_blob.cpp LIBS erm_int8)
+erm_unit_test(erm_test_experiment SOURCES unit/test_experiment.cpp LIBS erm_experiment erm_scenario)
+target_compile_definitions(erm_test_experiment PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
 erm_unit_test(erm_test_int8 SOURCES unit/test_int8.cpp LIBS erm_int8 erm_int8_quantizer erm_vae)
 
 add_subdirectory(bench)

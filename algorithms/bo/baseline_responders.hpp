@@ -1,6 +1,7 @@
 #pragma once
 // The paper's baselines (METHOD.md section 7), behind the same interface as GP-UCB:
-// a uniformly random action at every step, and no action (the policy keeps driving).
+// a uniformly random action at every step, and no action (the policy keeps driving); and the
+// simplest honest heuristic, full brake with the wheels straight at every step.
 
 #include <cstdint>
 
@@ -20,6 +21,13 @@ class RandomResponder final : public Responder {
  private:
   std::uint64_t seed_;
   base::SplitMix64 rng_;
+};
+
+class FullBrakeResponder final : public Responder {
+ public:
+  const char* name() const noexcept override { return "brake"; }
+  void begin(std::span<const double>) noexcept override {}
+  ResponseStep step(double, hal::Action) noexcept override { return {hal::kSafeAction, base::Status::ok}; }
 };
 
 class NoActionResponder final : public Responder {

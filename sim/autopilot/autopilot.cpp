@@ -20,13 +20,13 @@ double Autopilot::lookahead_m(double speed_mps) const noexcept {
                     params_.lookahead_max_m);
 }
 
-double Autopilot::steering(const VehicleState& state) const noexcept {
+double Autopilot::steering_towards(const VehicleState& state, Lane goal_lane) const noexcept {
   // The goal is taken a lookahead ahead in centreline arc length; on a curve the lane's own arc
   // is up to 7 % shorter or longer (1.75 m off a 25 m radius), which only scales the lookahead.
   const double s_m = road_->locate(state.pose.position()).s_m;
   const double ahead_m = lookahead_m(state.speed_mps);
   const double goal_s_m = lane_ == Lane::forward ? s_m + ahead_m : s_m - ahead_m;
-  const Vec2 goal = state.pose.to_local(road_->lane_pose(goal_s_m, lane_).position());
+  const Vec2 goal = state.pose.to_local(road_->lane_pose(goal_s_m, goal_lane).position());
   const double distance_squared = norm_squared(goal);
   if (distance_squared <= 0.0) return 0.0;
   const double curvature_per_m = 2.0 * goal.y / distance_squared;

@@ -61,7 +61,10 @@ class Autopilot {
 
   double lookahead_m(double speed_mps) const noexcept;
   // Pure pursuit alone: the steering fraction in [-1, 1] (negative = left, as ActuatorCommand).
-  double steering(const VehicleState& state) const noexcept;
+  double steering(const VehicleState& state) const noexcept { return steering_towards(state, lane_); }
+  // The same towards the centre of `goal_lane` while travelling in this autopilot's direction:
+  // with the other lane, a lane change (the swerve heuristic of the experiments).
+  double steering_towards(const VehicleState& state, Lane goal_lane) const noexcept;
 
   Lane lane() const noexcept { return lane_; }
   double target_speed_mps() const noexcept { return target_speed_mps_; }

@@ -9,5 +9,6 @@ int scenario_command(int argc, const char* const* argv);       // one run in-pro
 int dataset_command(int argc, const char* const* argv);        // nominal driving frames for training
 int plot_command(int argc, const char* const* argv);           // one run drawn from above
 int error_profile_command(int argc, const char* const* argv);  // the VAE's e_t along the nine approaches
+int experiment_command(int argc, const char* const* argv);     // the paper's campaign, Table 1
 
 }  // namespace erm::sim_tool

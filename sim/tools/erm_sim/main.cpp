@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
       {"scenario", erm::sim_tool::scenario_command, "one run with the responder none|random; its outcome"},
       {"plot", erm::sim_tool::plot_command, "one run drawn from above (road, obstacle, path by driver) -> PNG"},
       {"error-profile", erm::sim_tool::error_profile_command, "the VAE's e_t along every approach, with and without the obstacle"},
+      {"experiment", erm::sim_tool::experiment_command, "the paper's campaign for one test speed: Table 1"},
       {"dataset", erm::sim_tool::dataset_command, "nominal driving frames for VAE training -> dataset file"},
   };
   return erm::cli::run_subcommands("erm-sim", "The vehicle simulator's host tool.", kCommands, argc, argv);

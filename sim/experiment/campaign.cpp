@@ -1,0 +1,81 @@
+#include "sim/experiment/campaign.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "sim/experiment/vae_error_model.hpp"
+
+namespace erm::sim {
+
+int replications_of(const CampaignConfig& config, const Scenario& scenario) {
+  if (config.replications > 0) return config.replications;
+  return config.speed_kmh > 25.0 ? scenario.paper.replications_30kmh : scenario.paper.replications_20kmh;
+}
+
+std::vector<RunRecord> run_campaign(const CampaignConfig& config, const std::function<void(std::size_t, std::size_t)>& progress) {
+  std::vector<RunSpec> specs;
+  for (const Scenario& s : config.scenarios) {
+    double ule = 0.0;
+    if (config.speed_kmh <= 25.0) {
+      const auto it = config.ule.find(s.location);
+      if (it == config.ule.end())
+        throw std::runtime_error(s.source + ": no ULe for location " + std::string(1, s.location) + " in the thresholds");
+      ule = it->second;
+    }
+    for (const auto& responder : config.responders)
+      for (int r = 0; r < replications_of(config, s); ++r) {
+        RunSpec spec;
+        spec.scenario = &s;
+        spec.seed = config.seed;
+        spec.replication = static_cast<std::uint32_t>(r);
+        spec.target_speed_kmh = config.speed_kmh;
+        spec.trigger = config.speed_kmh > 25.0 ? TriggerMode::manual : TriggerMode::detector;
+        spec.ule = ule;
+        spec.responder = responder;
+        specs.push_back(spec);
+      }
+  }
+  std::vector<RunRecord> records(specs.size());
+  // Workers take the next run by index, so the records keep the spec order.
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<bool> failed{false};
+  std::mutex failure_mutex;
+  std::string failure;
+  auto worker = [&] {
+    try {
+      auto model = load_error_model(config.model_path);
+      for (std::size_t k = next++; k < specs.size() && !failed; k = next++) {
+        records[k] = run_closed_loop(specs[k], *model);
+        ++done;
+      }
+    } catch (const std::exception& e) {
+      const std::lock_guard<std::mutex> lock(failure_mutex);
+      failure = e.what();
+      failed = true;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (unsigned j = 0; j < std::max(1u, config.jobs); ++j) threads.emplace_back(worker);
+  while (done < specs.size() && !failed) {
+    progress(done, specs.size());
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  for (auto& t : threads) t.join();
+  if (failed) throw std::runtime_error(failure);
+  progress(specs.size(), specs.size());
+  return records;
+}
+
+Interval wilson_95(int successes, int trials) {
+  if (trials <= 0) return {0.0, 1.0};
+  const double z = 1.959963984540054, n = trials, p = successes / n;
+  const double centre = (p + z * z / (2 * n)) / (1 + z * z / n);
+  const double half = z / (1 + z * z / n) * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n));
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+}  // namespace erm::sim

@@ -1,0 +1,37 @@
+#pragma once
+// The experiment campaign: every (scenario, responder, replication) of one test, run on several
+// threads (one VAE per thread), and what the paper's Table 1 reports about them.
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "sim/experiment/closed_loop.hpp"
+
+namespace erm::sim {
+
+struct CampaignConfig {
+  std::vector<Scenario> scenarios;
+  std::vector<std::string> responders;  // e.g. bo, random, none
+  double speed_kmh = 20.0;              // 20: Test 1 (detector trigger); 30: Test 2 (manual)
+  int replications = 0;                 // per scenario and responder; 0 = the paper's (Table D2)
+  std::uint64_t seed = 1;
+  unsigned jobs = 2;
+  std::string model_path;               // .ermq or .safetensors, loaded once per thread
+  std::map<char, double> ule;           // per location (Test 1)
+};
+
+// Runs in a fixed order (scenario, responder, replication) whatever the thread count; `progress`
+// is called from the calling thread with the number of finished runs.
+std::vector<RunRecord> run_campaign(const CampaignConfig& config, const std::function<void(std::size_t, std::size_t)>& progress);
+
+int replications_of(const CampaignConfig& config, const Scenario& scenario);
+
+// Wilson score interval for k successes in n trials at 95 %: {lo, hi} as fractions.
+struct Interval {
+  double lo = 0.0, hi = 0.0;
+};
+Interval wilson_95(int successes, int trials);
+
+}  // namespace erm::sim

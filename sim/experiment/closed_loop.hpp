@@ -1,0 +1,74 @@
+#pragma once
+// One closed-loop run of the paper's experiment (METHOD.md section 7): the autopilot (the
+// trained policy's stand-in) drives a scenario; every tick the camera frame goes through the
+// VAE, e_t into the emergency detector; at the trigger a responder owns the actuators for
+// N = 30 ticks, then the autopilot again until the episode ends.
+//
+//   Test 1 (20 km/h): the detector triggers (ULe of the scenario's location).
+//   Test 2 (30 km/h): the trigger is manual, at the scenario's manual trigger distance (along the
+//                     lane, centre to centre), the same place for every responder.
+//
+// After a response the detector re-arms (its window cleared, M ticks to refill) and may trigger
+// again, as the runtime's supervisor does; a manual trigger fires once. `at_trigger` is the
+// first trigger's distance, `last_trigger_distance` the last one's.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "algorithms/bo/responder.hpp"
+#include "hal/base/status.hpp"
+#include "hal/types/image.hpp"
+#include "sim/episode/episode.hpp"
+#include "sim/scenario/scenario.hpp"
+
+namespace erm::sim {
+
+// e_t of a camera frame: the float or the int8 VAE.
+class ErrorModel {
+ public:
+  virtual ~ErrorModel() = default;
+  virtual base::Result<double> error(const hal::Image& frame) noexcept = 0;
+};
+
+enum class TriggerMode : std::uint8_t { detector, manual };
+
+struct RunSpec {
+  const Scenario* scenario = nullptr;
+  std::uint64_t seed = 1;
+  std::uint32_t replication = 0;
+  double target_speed_kmh = 20.0;
+  TriggerMode trigger = TriggerMode::detector;
+  double ule = 0.0;  // detector threshold (Test 1)
+  std::string responder;  // bo, random, none, brake, swerve
+};
+
+struct RunRecord {
+  int scenario_id = 0;
+  std::string responder;
+  double target_speed_kmh = 0.0;
+  std::uint32_t replication = 0;
+  bool success = false;
+  std::string end;               // elapsed, stopped, collision
+  std::string collision_with;    // when end == collision
+  double collision_speed_mps = 0.0;
+  bool triggered = false;
+  int responses = 0;
+  std::uint32_t trigger_tick = 0;   // the first trigger
+  ObstacleDistance at_trigger{};    // the episode's, at the first trigger
+  ObstacleDistance last_trigger_distance{};
+  double min_clearance_m = 0.0;
+  std::vector<double> response_errors;  // e_t at steps 1..N of the last response
+  double responder_step_us_mean = 0.0, responder_step_us_max = 0.0;
+  std::uint32_t ticks = 0;
+};
+
+// A new responder for a run ("bo", "random", "none", "brake"; "swerve" needs the episode and is
+// made inside run_closed_loop). nullptr for an unknown name.
+std::unique_ptr<bo::Responder> make_responder(const std::string& name, std::uint64_t seed);
+
+// Runs `spec` to the end. Throws std::runtime_error for an unknown responder name.
+RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model);
+
+}  // namespace erm::sim

@@ -1,0 +1,188 @@
+#include "sim/experiment/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "runtime/cli/chart.hpp"
+#include "runtime/cli/json_writer.hpp"
+#include "runtime/cli/png_io.hpp"
+#include "runtime/cli/summary_stats.hpp"
+
+namespace erm::sim {
+namespace {
+
+std::size_t index_of(const std::vector<std::string>& names, const std::string& name) {
+  return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+}
+
+std::vector<double> trigger_distances(const std::vector<RunRecord>& records, const std::string& responder, bool bumper) {
+  std::vector<double> out;
+  for (const auto& r : records)
+    if (r.responder == responder && r.triggered) out.push_back(bumper ? r.at_trigger.bumper_gap_m : r.at_trigger.centre_m);
+  return out;
+}
+
+}  // namespace
+
+CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRecord>& records) {
+  CampaignSummary s;
+  for (const auto& sc : config.scenarios) s.scenario_ids.push_back(sc.id);
+  s.responders = config.responders;
+  s.cells.assign(s.scenario_ids.size(), std::vector<CellSummary>(s.responders.size()));
+  for (const auto& r : records) {
+    const auto row = static_cast<std::size_t>(std::find(s.scenario_ids.begin(), s.scenario_ids.end(), r.scenario_id) -
+                                              s.scenario_ids.begin());
+    CellSummary& cell = s.cells[row][index_of(s.responders, r.responder)];
+    ++cell.runs;
+    cell.successes += r.success ? 1 : 0;
+    cell.triggered += r.triggered ? 1 : 0;
+  }
+  for (std::size_t j = 0; j < s.responders.size(); ++j) {
+    double sum = 0.0;
+    for (const auto& row : s.cells) sum += row[j].success_pct();
+    s.average_pct.push_back(s.cells.empty() ? 0.0 : sum / static_cast<double>(s.cells.size()));
+  }
+  return s;
+}
+
+void print_table(std::ostream& out, const CampaignConfig& config, const CampaignSummary& s,
+                 const std::vector<RunRecord>& records) {
+  out << "Success % (Wilson 95 % interval), " << config.speed_kmh << " km/h, "
+      << (config.speed_kmh > 25.0 ? "manual trigger" : "detector trigger") << "\n";
+  out << std::left << std::setw(10) << "scenario";
+  for (const auto& r : s.responders) out << std::setw(22) << r;
+  out << "\n";
+  for (std::size_t i = 0; i < s.scenario_ids.size(); ++i) {
+    out << std::setw(10) << s.scenario_ids[i];
+    for (std::size_t j = 0; j < s.responders.size(); ++j) {
+      const CellSummary& c = s.cells[i][j];
+      const Interval ci = wilson_95(c.successes, c.runs);
+      std::ostringstream cell;
+      cell << std::fixed << std::setprecision(0) << c.success_pct() << " (" << 100 * ci.lo << "-" << 100 * ci.hi << ") n="
+           << c.runs;
+      out << std::setw(22) << cell.str();
+    }
+    out << "\n";
+  }
+  out << std::setw(10) << "average";
+  for (double a : s.average_pct) {
+    std::ostringstream cell;
+    cell << std::fixed << std::setprecision(1) << a;
+    out << std::setw(22) << cell.str();
+  }
+  out << "\n";
+  for (const auto& r : s.responders) {
+    const auto centre = cli::summarize(trigger_distances(records, r, false));
+    const auto gap = cli::summarize(trigger_distances(records, r, true));
+    std::vector<double> step_us;
+    for (const auto& rec : records)
+      if (rec.responder == r && rec.triggered) step_us.push_back(rec.responder_step_us_mean);
+    const auto us = cli::summarize(step_us);
+    out << std::fixed << std::setprecision(1) << r << ": triggered " << centre.n << " runs; at trigger centre "
+        << centre.median << " m (min " << centre.min << ", max " << centre.max << "), bumper gap " << gap.median
+        << " m; responder step " << std::setprecision(1) << us.median << " us median of run means\n";
+  }
+}
+
+void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSummary& s,
+                const std::vector<RunRecord>& records, double wall_s) {
+  cli::JsonWriter json(os);
+  json.begin_object().field("format", "erm-campaign/1").field("speed_kmh", config.speed_kmh)
+      .field("trigger", config.speed_kmh > 25.0 ? "manual" : "detector").field("seed", config.seed)
+      .field("model", config.model_path).field("wall_s", wall_s);
+  json.key("summary").begin_object();
+  for (std::size_t j = 0; j < s.responders.size(); ++j) {
+    const auto centre = cli::summarize(trigger_distances(records, s.responders[j], false));
+    const auto gap = cli::summarize(trigger_distances(records, s.responders[j], true));
+    json.key(s.responders[j]).begin_object().field("success_pct", s.average_pct[j])
+        .field("trigger_centre_m_p50", centre.median).field("trigger_bumper_gap_m_p50", gap.median).end_object();
+  }
+  json.end_object();
+  json.key("scenarios").begin_array();
+  for (std::size_t i = 0; i < s.scenario_ids.size(); ++i) {
+    json.begin_object().field("id", s.scenario_ids[i]);
+    for (std::size_t j = 0; j < s.responders.size(); ++j) {
+      const CellSummary& c = s.cells[i][j];
+      const Interval ci = wilson_95(c.successes, c.runs);
+      json.key(s.responders[j]).begin_object().field("success_pct", c.success_pct()).field("successes", c.successes)
+          .field("runs", c.runs).field("triggered", c.triggered).field("wilson95_lo_pct", 100 * ci.lo)
+          .field("wilson95_hi_pct", 100 * ci.hi).end_object();
+    }
+    json.end_object();
+  }
+  json.end_array();
+  json.key("runs").begin_array();
+  for (const auto& r : records) {
+    json.begin_object().field("scenario", r.scenario_id).field("responder", r.responder)
+        .field("replication", static_cast<std::uint64_t>(r.replication)).field("success", r.success).field("end", r.end)
+        .field("collision_with", r.collision_with).field("collision_speed_mps", r.collision_speed_mps)
+        .field("triggered", r.triggered).field("responses", r.responses)
+        .field("trigger_tick", static_cast<std::uint64_t>(r.trigger_tick))
+        .field("last_trigger_centre_m", r.last_trigger_distance.centre_m)
+        .field("trigger_centre_m", r.at_trigger.centre_m).field("trigger_bumper_gap_m", r.at_trigger.bumper_gap_m)
+        .field("min_clearance_m", std::isfinite(r.min_clearance_m) ? r.min_clearance_m : -1.0)
+        .field("responder_step_us_mean", r.responder_step_us_mean).field("responder_step_us_max", r.responder_step_us_max)
+        .field("ticks", static_cast<std::uint64_t>(r.ticks));
+    json.key("response_errors").begin_array();
+    for (double e : r.response_errors) json.value(e);
+    json.end_array().end_object();
+  }
+  json.end_array().end_object();
+}
+
+void draw_response_figure(const std::string& path, int scenario_id, const CampaignConfig& config,
+                          const std::vector<RunRecord>& records) {
+  constexpr int kW = 620, kH = 300;
+  cli::RgbImage image(2 * kW, kH + 24, {245, 245, 245});
+  cli::draw_text(image, 8, 8,
+                 "Scenario " + std::to_string(scenario_id) + ": error and its rate over the response, median and 25-75 % band",
+                 {30, 30, 30});
+  const cli::Rgb colours[] = {{210, 40, 40}, {40, 80, 220}, {40, 150, 60}, {200, 120, 20}, {130, 60, 170}};
+  for (int panel = 0; panel < 2; ++panel) {
+    struct Curve {
+      std::vector<double> steps, lo, mid, hi;
+    };
+    std::vector<Curve> curves;
+    double y_lo = std::numeric_limits<double>::infinity(), y_hi = -y_lo;
+    for (const auto& responder : config.responders) {
+      Curve c;
+      for (std::size_t step = panel; step < 30; ++step) {
+        std::vector<double> v;
+        for (const auto& r : records)
+          if (r.scenario_id == scenario_id && r.responder == responder && r.response_errors.size() > step) {
+            const double e = r.response_errors[step];
+            v.push_back(panel == 0 ? e : e - r.response_errors[step - 1]);
+          }
+        if (v.empty()) break;
+        std::sort(v.begin(), v.end());
+        c.steps.push_back(static_cast<double>(step + 1));
+        c.lo.push_back(cli::quantile_sorted(v, 0.25));
+        c.mid.push_back(cli::quantile_sorted(v, 0.5));
+        c.hi.push_back(cli::quantile_sorted(v, 0.75));
+        y_lo = std::min(y_lo, c.lo.back());
+        y_hi = std::max(y_hi, c.hi.back());
+      }
+      curves.push_back(c);
+    }
+    if (!std::isfinite(y_lo)) y_lo = 0.0, y_hi = 1.0;
+    cli::Chart chart(image, panel * kW, 24, kW, kH, {1.0, 30.0}, {panel == 0 ? 0.0 : y_lo, y_hi * 1.05});
+    chart.frame(panel == 0 ? "error" : "error rate per tick", "response step", panel == 0 ? "e" : "de");
+    for (std::size_t k = 0; k < curves.size(); ++k) {
+      const cli::Rgb c = colours[k % 5];
+      const cli::Rgb light{static_cast<std::uint8_t>((c.r + 3 * 255) / 4), static_cast<std::uint8_t>((c.g + 3 * 255) / 4),
+                           static_cast<std::uint8_t>((c.b + 3 * 255) / 4)};
+      chart.band(curves[k].steps, curves[k].lo, curves[k].hi, light);
+    }
+    for (std::size_t k = 0; k < curves.size(); ++k) {
+      chart.line(curves[k].steps, curves[k].mid, colours[k % 5]);
+      chart.legend(static_cast<int>(k), config.responders[k], colours[k % 5]);
+    }
+    if (panel == 1) chart.horizontal(0.0, {90, 90, 90}, true);
+  }
+  cli::write_png(path, image);
+}
+
+}  // namespace erm::sim

@@ -1,0 +1,38 @@
+#pragma once
+// What a campaign reports, in the paper's Table 1 layout: success % per scenario and
+// responder with Wilson 95 % intervals, and their average over scenarios; where the trigger
+// happened (centre to centre and bumper gap); the responders' compute time per step; and the
+// Figure 3 analogue (e_t and its rate over the response, median and 25-75 % band, per
+// responder, for one scenario).
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "sim/experiment/campaign.hpp"
+
+namespace erm::sim {
+
+struct CellSummary {
+  int successes = 0, runs = 0, triggered = 0;
+  double success_pct() const { return runs ? 100.0 * successes / runs : 0.0; }
+};
+
+struct CampaignSummary {
+  std::vector<int> scenario_ids;
+  std::vector<std::string> responders;
+  std::vector<std::vector<CellSummary>> cells;  // [scenario][responder]
+  std::vector<double> average_pct;              // per responder, mean over scenarios
+};
+
+CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRecord>& records);
+
+void print_table(std::ostream& out, const CampaignConfig& config, const CampaignSummary& summary,
+                 const std::vector<RunRecord>& records);
+void write_json(std::ostream& out, const CampaignConfig& config, const CampaignSummary& summary,
+                const std::vector<RunRecord>& records, double wall_s);
+// Figure 3's analogue for `scenario_id` as a PNG.
+void draw_response_figure(const std::string& path, int scenario_id, const CampaignConfig& config,
+                          const std::vector<RunRecord>& records);
+
+}  // namespace erm::sim

@@ -1,0 +1,97 @@
+// erm-sim experiment: the paper's campaign (METHOD.md section 7) for one test speed: the nine
+// scenarios x responders x replications in closed loop with the VAE, the detector and each
+// responder; prints Table 1's layout and writes every run as JSON, plus the Figure 3 analogue.
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "runtime/cli/args.hpp"
+#include "runtime/cli/json_value.hpp"
+#include "runtime/cli/number_file.hpp"
+#include "runtime/cli/progress_bar.hpp"
+#include "sim/experiment/campaign.hpp"
+#include "sim/experiment/closed_loop.hpp"
+#include "sim/experiment/report.hpp"
+#include "sim/tools/erm_sim/commands.hpp"
+
+namespace erm::sim_tool {
+namespace {
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+std::map<char, double> read_ule(const std::string& path) {
+  std::map<char, double> out;
+  const auto doc = cli::read_json_file(path);
+  for (const auto& [name, field] : cli::JsonField(doc, path).at("locations").members())
+    if (name.size() == 1) out[name[0]] = field.at("ule").number_in(0.0, 65025.0);
+  return out;
+}
+
+}  // namespace
+
+int experiment_command(int argc, const char* const* argv) {
+  cli::Args args("erm-sim experiment",
+                 "Runs the paper's campaign for one test: every scenario of --suite x responder x\n"
+                 "replication in closed loop (autopilot, camera, VAE, detector, responder for 30 ticks).\n"
+                 "At 20 km/h the detector triggers (ULe per location); at 30 km/h the trigger is manual,\n"
+                 "at each scenario's manual trigger distance, the same for every responder.");
+  args.option("suite", "DIR", "scenario directory ('paper' = sim/scenarios)", "paper")
+      .option("speed", "KMH", "20 (Test 1) or 30 (Test 2)", "20")
+      .option("reps", "N", "replications per scenario and responder (0 = the paper's, Table D2)", "0")
+      .option("responders", "LIST", "comma-separated: bo, random, none, brake, swerve", "bo,random,none")
+      .option("jobs", "J", "threads", "2")
+      .option("seed", "S", "seed of the scenario draws and the responders", "1")
+      .option("model", "MODEL", "the VAE: .ermq (int8, as the firmware) or .safetensors (float)",
+              "runtime/models/vae.ermq")
+      .option("thresholds", "FILE", "ULe per location", "runtime/models/vae.thresholds.json")
+      .option("json", "OUT", "write the summary and every run as JSON")
+      .option("figure", "PNG", "write the Figure 3 analogue (scenario 1) here");
+  if (!args.parse(argc, argv, 2)) return 0;
+
+  sim::CampaignConfig config;
+  const std::string suite = args.get("suite") == "paper" ? "sim/scenarios" : args.get("suite");
+  config.scenarios = sim::load_suite(suite);
+  config.speed_kmh = args.get_double("speed");
+  if (config.speed_kmh != 20.0 && config.speed_kmh != 30.0)
+    throw cli::UsageError("--speed: must be 20 or 30, got " + args.get("speed"));
+  config.replications = static_cast<int>(args.get_int("reps", 0, 100'000));
+  config.responders = split_list(args.get("responders"));
+  for (const auto& r : config.responders)
+    if (r != "swerve" && !sim::make_responder(r, 1))
+      throw cli::UsageError("--responders: unknown responder '" + r + "' (bo, random, none, brake, swerve)");
+  if (config.responders.empty()) throw cli::UsageError("--responders: empty list");
+  config.jobs = static_cast<unsigned>(args.get_int("jobs", 1, 64));
+  config.seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
+  config.model_path = args.get("model");
+  if (config.speed_kmh == 20.0) config.ule = read_ule(args.get("thresholds"));
+
+  std::size_t total = 0;
+  for (const auto& s : config.scenarios) total += static_cast<std::size_t>(sim::replications_of(config, s)) * config.responders.size();
+  cli::ProgressBar bar("experiment " + args.get("speed") + " km/h", total);
+  const auto start = std::chrono::steady_clock::now();
+  const auto records = sim::run_campaign(config, [&](std::size_t done, std::size_t) { bar.update(done); });
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  bar.finish();
+
+  const sim::CampaignSummary summary = sim::summarise(config, records);
+  sim::print_table(std::cout, config, summary, records);
+  std::cout << records.size() << " runs in " << wall_s << " s\n";
+  if (args.given("json")) {
+    std::ofstream out(args.get("json"));
+    if (!out) throw cli::InputError(args.get("json") + ": cannot write");
+    sim::write_json(out, config, summary, records, wall_s);
+  }
+  if (args.given("figure")) sim::draw_response_figure(args.get("figure"), config.scenarios.front().id, config, records);
+  return 0;
+}
+
+}  // namespace erm::sim_tool

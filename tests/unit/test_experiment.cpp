@@ -1,0 +1,83 @@
+// The campaign's pieces: Wilson intervals against worked values, and closed-loop runs whose
+// outcome physics decides (full brake at the manual trigger stops in time; no action
+// collides; a detector that never fires never triggers).
+
+#include <catch2/catch.hpp>
+
+#include "sim/experiment/campaign.hpp"
+#include "sim/experiment/closed_loop.hpp"
+#include "sim/scenario/scenario.hpp"
+
+using namespace erm;
+
+namespace {
+
+class ConstantError final : public sim::ErrorModel {
+ public:
+  explicit ConstantError(double e) : e_(e) {}
+  base::Result<double> error(const hal::Image&) noexcept override { return e_; }
+
+ private:
+  double e_;
+};
+
+sim::Scenario scenario(int id) { return sim::load_scenario(std::string(ERM_SCENARIO_DIR) + "/scenario_" + std::to_string(id) + ".json"); }
+
+}  // namespace
+
+TEST_CASE("Wilson 95 % intervals", "[experiment]") {
+  // Worked values (Wilson 1927; e.g. Newcombe 1998, table I): 8/10 -> 0.490..0.943, 0/10 -> 0..0.278.
+  const auto a = sim::wilson_95(8, 10);
+  CHECK(a.lo == Approx(0.4902).margin(5e-4));
+  CHECK(a.hi == Approx(0.9433).margin(5e-4));
+  const auto b = sim::wilson_95(0, 10);
+  CHECK(b.lo == 0.0);
+  CHECK(b.hi == Approx(0.2775).margin(5e-4));
+  const auto c = sim::wilson_95(20, 20);
+  CHECK(c.hi == 1.0);
+  CHECK(c.lo == Approx(0.8389).margin(5e-4));
+}
+
+// Scenario 1's manual trigger is 9 m centre to centre, a bumper gap of about 4.1 m. Full brake
+// needs v * 0.2 s (the brake lag) + v^2 / (2 * 8 m/s^2): 3.0 m from 20 km/h, so the car stops
+// short within the 30 response ticks; the autopilot then drives on (METHOD.md: control goes
+// back to the policy) and touches the obstacle at walking pace before the re-armed detector's
+// window has refilled. Without a response it arrives at full speed.
+TEST_CASE("closed loop: full brake at the manual trigger stops short; the policy then creeps on", "[experiment]") {
+  const sim::Scenario s = scenario(1);
+  ConstantError model(10.0);
+  sim::RunSpec spec;
+  spec.scenario = &s;
+  spec.target_speed_kmh = 20.0;
+  spec.trigger = sim::TriggerMode::manual;
+  spec.responder = "brake";
+  const sim::RunRecord brake = sim::run_closed_loop(spec, model);
+  CHECK(brake.triggered);
+  CHECK(brake.responses == 1);
+  CHECK(brake.at_trigger.along_lane_m <= s.manual_trigger_distance_m);
+  CHECK(brake.at_trigger.along_lane_m > s.manual_trigger_distance_m - 0.5);  // within one tick at 20 km/h
+  CHECK(brake.response_errors.size() == 30);
+  CHECK(brake.collision_with == "obstacle");
+  CHECK(brake.collision_speed_mps < 3.0);
+
+  spec.responder = "none";
+  const sim::RunRecord none = sim::run_closed_loop(spec, model);
+  CHECK(none.triggered);
+  CHECK_FALSE(none.success);
+  CHECK(none.collision_with == "obstacle");
+  CHECK(none.collision_speed_mps > 5.0);
+}
+
+TEST_CASE("closed loop: a detector that never fires never triggers", "[experiment]") {
+  const sim::Scenario s = scenario(4);
+  ConstantError model(10.0);
+  sim::RunSpec spec;
+  spec.scenario = &s;
+  spec.ule = 35.0;  // constant e_t = 10 never extrapolates above it
+  spec.responder = "brake";
+  const sim::RunRecord r = sim::run_closed_loop(spec, model);
+  CHECK_FALSE(r.triggered);
+  CHECK(r.responses == 0);
+  CHECK_FALSE(r.success);
+  CHECK_THROWS(sim::run_closed_loop([&] { auto x = spec; x.responder = "fly"; return x; }(), model));
+}
