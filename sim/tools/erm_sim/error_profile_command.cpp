@@ -8,6 +8,10 @@
 // Writes into --out-dir: error_vs_distance.png (one panel per scenario), reconstructions.png
 // (frames beside their reconstructions), nominal_errors_<location>.txt, and profile.json.
 //
+// The detector's own statistic on the nominal errors is recorded too: min of its last q
+// extrapolated values (what must exceed ULe to fire), per location; its maximum over the
+// nominal runs is the lowest ULe at which the detector would not have fired on any of them.
+//
 // With --int8 BLOB the same frames also go through the int8 model, and profile.json reports
 // |e_int8 - e_float| / e_float over every frame and, with --thresholds, how often the detector
 // (METHOD.md section 4, per-location ULe) decides the same on both error series.
@@ -237,6 +241,18 @@ struct Int8Agreement {
 };
 
 // The detector over one run's obstacle errors, float and int8 side by side.
+// The detector's statistic (min of the last q extrapolations) along one run's nominal errors.
+void detector_statistic(const std::vector<Tick>& run, std::vector<double>& out) {
+  detection::DetectorConfig config;
+  config.ule = 0.0;  // margin = statistic - ULe
+  detection::EmergencyDetector detector;
+  (void)detector.configure(config);
+  for (const Tick& t : run) {
+    const auto d = detector.step(t.nominal_error);
+    if (d.ok() && d.value().ready) out.push_back(d.value().margin);
+  }
+}
+
 void compare_decisions(const std::vector<Tick>& run, double ule, Int8Agreement& out) {
   detection::DetectorConfig config;
   config.ule = ule;
@@ -283,12 +299,13 @@ int error_profile_command(int argc, const char* const* argv) {
   std::vector<Profile> profiles;
   std::vector<Snapshot> shots(suite.size());
   std::vector<const sim::Scenario*> order;
-  std::map<char, std::vector<double>> nominal_by_location;
+  std::map<char, std::vector<double>> nominal_by_location, statistic_by_location;
   cli::ProgressBar bar("error-profile", suite.size() * runs);
   for (std::size_t s = 0; s < suite.size(); ++s) {
     std::vector<std::vector<Tick>> scenario_runs;
     for (std::uint32_t r = 0; r < runs; ++r) {
       scenario_runs.push_back(profile_run(suite[s], seed, r, models, renderer, r == 0 ? &shots[s] : nullptr));
+      detector_statistic(scenario_runs.back(), statistic_by_location[suite[s].location]);
       for (const auto& t : scenario_runs.back()) {
         nominal_by_location[suite[s].location].push_back(t.nominal_error);
         if (int8_model) {
@@ -328,8 +345,10 @@ int error_profile_command(int argc, const char* const* argv) {
     json.key("nominal_by_location").begin_object();
     for (auto [location, errors] : nominal_by_location) {
       const auto summary = cli::summarize(errors);
+      const auto statistic = cli::summarize(statistic_by_location[location]);
       json.key(std::string(1, location)).begin_object().field("n", static_cast<std::uint64_t>(summary.n))
-          .field("median", summary.median).field("p99", summary.p99).field("max", summary.max).end_object();
+          .field("median", summary.median).field("p99", summary.p99).field("max", summary.max)
+          .field("detector_statistic_max", statistic.max).end_object();
     }
     json.end_object();
     if (int8_model) {
