@@ -9,6 +9,10 @@
 
 namespace erm::model_io {
 
+bool is_int8_model_path(const std::string& path) noexcept {
+  return path.size() >= 5 && path.compare(path.size() - 5, 5, ".ermq") == 0;
+}
+
 Outcome<int8::Int8Model> read_int8_model(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Outcome<int8::Int8Model>::failure(path + ": cannot open");

@@ -9,6 +9,9 @@
 
 namespace erm::model_io {
 
+// Model files are told apart by name: .ermq is the int8 blob, anything else safetensors.
+bool is_int8_model_path(const std::string& path) noexcept;
+
 Outcome<int8::Int8Model> read_int8_model(const std::string& path);
 Outcome<std::uint64_t> write_int8_model(const std::string& path, const int8::Int8Model& model);
 

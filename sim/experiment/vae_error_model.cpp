@@ -29,8 +29,7 @@ class FloatErrorModel final : public ErrorModel {
 }  // namespace
 
 std::unique_ptr<ErrorModel> load_error_model(const std::string& path) {
-  const bool is_int8 = path.size() >= 5 && path.compare(path.size() - 5, 5, ".ermq") == 0;
-  if (is_int8) return std::make_unique<Int8ErrorModel>(model_io::read_int8_model(path).value());
+  if (model_io::is_int8_model_path(path)) return std::make_unique<Int8ErrorModel>(model_io::read_int8_model(path).value());
   return std::make_unique<FloatErrorModel>(model_io::read_vae(path).value().parameters);
 }
 

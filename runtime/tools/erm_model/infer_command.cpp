@@ -38,7 +38,7 @@ int infer_command(int argc, const char* const* argv) {
 
   // .ermq: the int8 model the firmware runs; anything else: the float model in safetensors.
   const std::string model_path = args.get("model");
-  const bool is_int8 = model_path.size() >= 5 && model_path.compare(model_path.size() - 5, 5, ".ermq") == 0;
+  const bool is_int8 = model_io::is_int8_model_path(model_path);
   std::vector<float> recon(hal::kImageValues), mu;
   double error = 0.0;
   if (is_int8) {

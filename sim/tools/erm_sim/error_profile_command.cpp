@@ -41,6 +41,7 @@
 #include "sim/render/frame_png.hpp"
 #include "sim/render/lighting.hpp"
 #include "sim/render/renderer.hpp"
+#include "sim/experiment/thresholds.hpp"
 #include "sim/simulator/simulator.hpp"
 #include "sim/scenario/scenario.hpp"
 #include "sim/tools/erm_sim/commands.hpp"
@@ -161,16 +162,6 @@ Profile summarise(const sim::Scenario& s, const std::vector<std::vector<Tick>>& 
   return p;
 }
 
-std::map<char, double> read_thresholds(const std::string& path) {
-  std::map<char, double> out;
-  if (path.empty()) return out;
-  const auto doc = cli::read_json_file(path);
-  const cli::JsonField root(doc, path, "");
-  for (const auto& [name, field] : root.at("locations").members())
-    if (name.size() == 1) out[name[0]] = field.at("ule").number_in(0.0, 65025.0);
-  return out;
-}
-
 void draw_profiles(const std::vector<Profile>& profiles, const std::map<char, double>& ule, const std::string& path) {
   constexpr int kPanelW = 420, kPanelH = 260, kColumns = 3;
   const int rows = (static_cast<int>(profiles.size()) + kColumns - 1) / kColumns;
@@ -287,7 +278,7 @@ int error_profile_command(int argc, const char* const* argv) {
   const auto seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
   const std::string dir = args.get("out-dir");
   std::filesystem::create_directories(dir);
-  const auto ule = read_thresholds(args.given("thresholds") ? args.get("thresholds") : "");
+  const auto ule = args.given("thresholds") ? sim::read_thresholds(args.get("thresholds")) : std::map<char, double>{};
 
   const auto suite = sim::load_suite(args.get("scenarios"));
   auto model = std::make_unique<vae::FloatVae>(model_io::read_vae(args.get("model")).value().parameters);

@@ -9,12 +9,12 @@
 #include <sstream>
 
 #include "runtime/cli/args.hpp"
-#include "runtime/cli/json_value.hpp"
 #include "runtime/cli/number_file.hpp"
 #include "runtime/cli/progress_bar.hpp"
 #include "sim/experiment/campaign.hpp"
 #include "sim/experiment/closed_loop.hpp"
 #include "sim/experiment/report.hpp"
+#include "sim/experiment/thresholds.hpp"
 #include "sim/tools/erm_sim/commands.hpp"
 
 namespace erm::sim_tool {
@@ -25,14 +25,6 @@ std::vector<std::string> split_list(const std::string& text) {
   std::stringstream in(text);
   for (std::string item; std::getline(in, item, ',');)
     if (!item.empty()) out.push_back(item);
-  return out;
-}
-
-std::map<char, double> read_ule(const std::string& path) {
-  std::map<char, double> out;
-  const auto doc = cli::read_json_file(path);
-  for (const auto& [name, field] : cli::JsonField(doc, path).at("locations").members())
-    if (name.size() == 1) out[name[0]] = field.at("ule").number_in(0.0, 65025.0);
   return out;
 }
 
@@ -72,7 +64,7 @@ int experiment_command(int argc, const char* const* argv) {
   config.jobs = static_cast<unsigned>(args.get_int("jobs", 1, 64));
   config.seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
   config.model_path = args.get("model");
-  if (config.speed_kmh == 20.0) config.ule = read_ule(args.get("thresholds"));
+  if (config.speed_kmh == 20.0) config.ule = sim::read_thresholds(args.get("thresholds"));
 
   std::size_t total = 0;
   for (const auto& s : config.scenarios) total += static_cast<std::size_t>(sim::replications_of(config, s)) * config.responders.size();
