@@ -6,6 +6,7 @@
 #include <string>
 
 #include "runtime/cli/args.hpp"
+#include "runtime/cli/progress_bar.hpp"
 #include "runtime/cli/png_io.hpp"
 #include "sim/render/frame_png.hpp"
 #include "sim/tools/erm_sim/approach.hpp"
@@ -30,6 +31,7 @@ int contact_sheet_command(int argc, const char* const* argv) {
   const int rows = (static_cast<int>(suite.size()) + columns - 1) / columns;
   const int tile = 64 * scale, label = 12 * 2, margin = 8;
   cli::RgbImage sheet(columns * (tile + margin) + margin, rows * (tile + label + margin) + margin, {32, 32, 32});
+  cli::ProgressBar bar("contact-sheet", suite.size());
   for (std::size_t k = 0; k < suite.size(); ++k) {
     const auto& s = suite[k];
     const cli::RgbImage frame = cli::scale_nearest(sim::to_rgb_image(frame_at_distance(s, seed, s.manual_trigger_distance_m)), scale);
@@ -41,9 +43,9 @@ int contact_sheet_command(int argc, const char* const* argv) {
     std::string text = std::to_string(s.id) + " " + s.obstacle.type + " " + s.location;
     for (char& c : text) c = c == '_' ? ' ' : c;  // the bitmap font has no underscore
     cli::draw_text(sheet, x0, y0 + 4, text, {230, 230, 230}, 2);
-    std::cerr << "\r" << k + 1 << "/" << suite.size() << " scenarios rendered" << std::flush;
+    bar.update(k + 1);
   }
-  std::cerr << "\n";
+  bar.finish();
   cli::write_png(args.get("out"), sheet);
   std::cout << args.get("out") << ": " << suite.size() << " scenarios at their trigger distance\n";
   return 0;

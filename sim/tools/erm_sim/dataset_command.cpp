@@ -3,11 +3,11 @@
 // 20 or 30 km/h, under random lighting (the scenarios' nominal ranges), with camera noise;
 // every tick's frame is written to a dataset file (sim/dataset/dataset_file.hpp).
 
-#include <chrono>
 #include <iostream>
 
 #include "hal/base/split_mix.hpp"
 #include "runtime/cli/args.hpp"
+#include "runtime/cli/progress_bar.hpp"
 #include "sim/autopilot/autopilot.hpp"
 #include "sim/dataset/dataset_file.hpp"
 #include "sim/episode/episode.hpp"
@@ -20,14 +20,6 @@ namespace erm::sim_tool {
 namespace {
 
 double uniform_in(base::SplitMix64& rng, double lo, double hi) { return lo + (hi - lo) * rng.uniform(); }
-
-// One line on stderr, rewritten at most once per percent.
-void progress(std::uint64_t done, std::uint64_t total, std::chrono::steady_clock::time_point start) {
-  const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const double eta_s = done > 0 ? elapsed_s * static_cast<double>(total - done) / static_cast<double>(done) : 0.0;
-  std::cerr << "\rdataset: " << 100 * done / total << "% (" << done << "/" << total << " frames), ETA "
-            << static_cast<long>(eta_s) << " s   " << std::flush;
-}
 
 }  // namespace
 
@@ -51,8 +43,7 @@ int dataset_command(int argc, const char* const* argv) {
   base::SplitMix64 rng(seed);
   sim::DatasetWriter writer(args.get("out"), seed);
   hal::Image frame;
-  const auto start = std::chrono::steady_clock::now();
-  std::uint64_t reported_percent = 101;
+  cli::ProgressBar bar("dataset", frames);
   while (writer.frames() < frames) {
     const sim::Lane lane = rng.uniform() < 0.5 ? sim::Lane::forward : sim::Lane::backward;
     const double speed_mps = (rng.uniform() < 0.5 ? 20.0 : 30.0) / 3.6;
@@ -68,15 +59,11 @@ int dataset_command(int argc, const char* const* argv) {
       renderer.render(map, {}, v.pose, lighting, noise_seed, static_cast<std::uint32_t>(writer.frames()), frame);
       writer.add(frame, {static_cast<float>(v.pose.x_m), static_cast<float>(v.pose.y_m),
                          static_cast<float>(v.pose.yaw_rad), static_cast<float>(v.speed_mps)});
-      const std::uint64_t percent = 100 * writer.frames() / frames;
-      if (percent != reported_percent) {
-        progress(writer.frames(), frames, start);
-        reported_percent = percent;
-      }
+      bar.update(writer.frames());
     }
   }
   writer.close();
-  std::cerr << "\n";
+  bar.finish();
   std::cout << args.get("out") << ": " << writer.frames() << " frames, seed " << seed << "\n";
   return 0;
 }
