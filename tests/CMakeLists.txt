@@ -51,6 +51,10 @@ erm_unit_test(erm_test_model_blob SOURCES unit/test_model_blob.cpp LIBS erm_int8
 erm_unit_test(erm_test_experiment SOURCES unit/test_experiment.cpp LIBS erm_experiment erm_scenario)
 target_compile_definitions(erm_test_experiment PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
 erm_unit_test(erm_test_int8 SOURCES unit/test_int8.cpp LIBS erm_int8 erm_int8_quantizer erm_vae)
+erm_unit_test(erm_test_supervisor SOURCES unit/test_supervisor.cpp
+  LIBS erm_executive erm_clock_drivers erm_bo erm_vae erm_int8 erm_int8_quantizer)
+erm_unit_test(erm_test_executive SOURCES unit/test_executive.cpp
+  LIBS erm_executive erm_clock_drivers erm_rt_setup erm_telemetry_io erm_cli)
 
 add_subdirectory(bench)
 add_subdirectory(cli)

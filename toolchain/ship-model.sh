@@ -7,7 +7,7 @@
 #      obstacle along each approach) -> nominal errors per location;
 #   4. ULe per location: erm-model calibrate (Burr III, rho = 0.995, METHOD.md section 4)
 #      -> runtime/models/vae.thresholds.json;
-#   5. the int8 model: erm-model quantize (calibrated on 512 nominal frames) -> vae.ermq, its
+#   5. the int8 model: erm-model quantize (512 nominal frames, ranges at the 0.99999 quantiles) -> vae.ermq, its
 #      accuracy report vae.quantize.json;
 #   6. the figures with those thresholds, and the int8 model's agreement along the same runs
 #      -> docs/images/vae_error_vs_distance.png, docs/images/vae_reconstructions.png,
@@ -61,8 +61,8 @@ echo "== 3. error profiles of the nine scenarios"
 "$bin/erm-sim" error-profile --model "$models/vae.safetensors" --runs 5 --out-dir "$work/profile"
 calibrate_all
 echo "== 5. int8 model"
-"$bin/erm-model" quantize --model "$models/vae.safetensors" --calib "$dataset" --out "$models/vae.ermq"
-"$bin/erm-model" quantize --model "$models/vae.safetensors" --calib "$dataset" --out "$models/vae.ermq" --json \
+"$bin/erm-model" quantize --model "$models/vae.safetensors" --calib "$dataset" --out "$models/vae.ermq" --percentile 0.99999
+"$bin/erm-model" quantize --model "$models/vae.safetensors" --calib "$dataset" --out "$models/vae.ermq" --percentile 0.99999 --json \
   >"$models/vae.quantize.json"
 echo "== 6. figures with the thresholds; int8 agreement"
 "$bin/erm-sim" error-profile --model "$models/vae.safetensors" --runs 5 --out-dir "$work/profile" \

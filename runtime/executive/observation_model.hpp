@@ -1,0 +1,44 @@
+#pragma once
+// The observation model: e_t of one camera frame (METHOD.md section 2). The supervisor sees only
+// this interface, so the int8 VAE (the firmware's default), the float VAE (selectable) and the
+// tests' fakes are interchangeable -- one virtual call per tick, no std::function.
+
+#include "hal/base/status.hpp"
+#include "hal/types/image.hpp"
+
+namespace erm::vae {
+class FloatVae;
+}
+namespace erm::int8 {
+class Int8Vae;
+}
+
+namespace erm::executive {
+
+class ObservationModel {
+ public:
+  virtual ~ObservationModel() = default;
+
+  // e_t on the 0-255 scale; a failure status (not_finite, ...) when there is no usable value.
+  virtual base::Result<double> reconstruction_error(const hal::Image& frame) noexcept = 0;
+};
+
+// Adapts any model with `Result<double> reconstruction_error(const Image&) noexcept` -- both
+// VAEs have exactly that call. A template, so this library links neither VAE: whoever
+// instantiates it (erm-ecu, the experiments) includes and links the one it uses.
+template <class Vae>
+class VaeObservation final : public ObservationModel {
+ public:
+  explicit VaeObservation(Vae& vae) noexcept : vae_(vae) {}
+  base::Result<double> reconstruction_error(const hal::Image& frame) noexcept override {
+    return vae_.reconstruction_error(frame);
+  }
+
+ private:
+  Vae& vae_;
+};
+
+using FloatVaeObservation = VaeObservation<vae::FloatVae>;  // include algorithms/vae/float_vae.hpp
+using Int8VaeObservation = VaeObservation<int8::Int8Vae>;   // include algorithms/int8/int8_vae.hpp
+
+}  // namespace erm::executive

@@ -1,0 +1,33 @@
+#pragma once
+// The supervisor's configuration: the detector's (METHOD.md section 4), the response length N,
+// and the failsafe's timeouts and recovery rule. Validated once at configuration, with a
+// message naming the field; the tick never re-checks it.
+
+#include <cstddef>
+#include <cstdint>
+
+#include "algorithms/detection/emergency_detector.hpp"
+
+namespace erm::executive {
+
+struct SupervisorConfig {
+  detection::DetectorConfig detector{};
+  // N: ticks the responder owns the actuators, counting the trigger tick. Configure the
+  // responder with the same N (GpUcbResponder refuses steps beyond its own).
+  std::size_t response_steps = 30;
+  // Two periods at 20 Hz: one late or missing frame/command is tolerated, two are not.
+  std::int64_t frame_timeout_ms = 100;
+  std::int64_t policy_timeout_ms = 100;
+  // Healthy ticks in a row that end the failsafe (10 = 0.5 s at 20 Hz): an input that
+  // flickers between good and bad keeps the vehicle braking.
+  std::size_t recovery_ticks = 10;
+};
+
+inline constexpr std::size_t kMaxResponseSteps = 30;      // the GP's capacity
+inline constexpr std::int64_t kMaxTimeoutMs = 10'000;
+inline constexpr std::size_t kMaxRecoveryTicks = 1'000;
+
+// "" if valid, else one line naming the field and its allowed range.
+const char* validate(const SupervisorConfig& config) noexcept;
+
+}  // namespace erm::executive
