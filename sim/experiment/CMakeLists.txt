@@ -3,4 +3,4 @@
 find_package(Threads REQUIRED)
 add_library(erm_experiment STATIC closed_loop.cpp swerve_responder.cpp vae_error_model.cpp campaign.cpp report.cpp thresholds.cpp)
 erm_target_defaults(erm_experiment)
-target_link_libraries(erm_experiment PUBLIC erm_simulator erm_episode erm_scenario erm_bo erm_detection erm_autopilot PRIVATE erm_cli erm_vae erm_int8 erm_vae_file erm_int8_file Threads::Threads)
+target_link_libraries(erm_experiment PUBLIC erm_executive erm_simulator erm_episode erm_scenario erm_bo erm_detection erm_autopilot PRIVATE erm_cli erm_vae erm_int8 erm_vae_file erm_int8_file Threads::Threads)

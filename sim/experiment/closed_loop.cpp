@@ -6,8 +6,7 @@
 
 #include "algorithms/bo/baseline_responders.hpp"
 #include "algorithms/bo/gp_ucb_responder.hpp"
-#include "algorithms/detection/emergency_detector.hpp"
-#include "hal/base/ring_buffer.hpp"
+#include "runtime/executive/supervisor.hpp"
 #include "sim/autopilot/autopilot.hpp"
 #include "sim/episode/episode_setup.hpp"
 #include "sim/experiment/swerve_responder.hpp"
@@ -50,11 +49,12 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
                                                  : make_responder(spec.responder, responder_seed);
   if (!responder) throw std::runtime_error("unknown responder '" + spec.responder + "'");
 
-  detection::DetectorConfig detector_config;
-  detector_config.ule = spec.ule;
-  detection::EmergencyDetector detector;
-  (void)detector.configure(detector_config);
-  base::RingBuffer<double, 14> recent;  // the detector's window (M = 15) before the trigger tick
+  executive::Supervisor supervisor(model, *responder);
+  executive::SupervisorConfig config;
+  // Test 2 never uses the detector: a threshold no extrapolation reaches.
+  config.detector.ule = spec.trigger == TriggerMode::detector ? spec.ule : 1e12;
+  config.recovery_ticks = 1;
+  if (supervisor.configure(config) != base::Status::ok) throw std::runtime_error("invalid supervisor configuration");
 
   RunRecord record;
   record.scenario_id = scenario.id;
@@ -64,57 +64,43 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
 
   auto frame = std::make_unique<hal::Image>();
   simulator.render(*frame);
-  std::size_t response_step = 0;  // 0: monitoring; 1..N: responding
-  constexpr std::size_t kSteps = bo::kMaxResponseSteps;
-  double responder_us_total = 0.0;
+  double response_us = 0.0, monitor_us = 0.0;
+  std::uint32_t response_ticks = 0, monitor_ticks = 0;
   while (!episode.done()) {
-    const base::Result<double> e = model.error(*frame);
-    const double error = e.ok() ? e.value() : std::numeric_limits<double>::quiet_NaN();
-    const hal::Action policy = autopilot.act(episode.vehicle());
-    if (response_step == 0) {
-      const bool manual = spec.trigger == TriggerMode::manual &&
-                          episode.obstacle_distance().along_lane_m <= scenario.manual_trigger_distance_m;
-      bool fired = false;
-      if (spec.trigger == TriggerMode::detector) {
-        const auto d = detector.step(error);
-        fired = d.ok() && d.value().fired;
+    // Lockstep: simulated time, the frame and the policy's command both fresh every tick.
+    const hal::TimePoint now{std::chrono::duration_cast<hal::Duration>(std::chrono::milliseconds(50) * episode.tick())};
+    frame->timestamp = now;
+    executive::TickInputs in;
+    in.now = now;
+    in.frame = frame.get();
+    in.policy_action = autopilot.act(episode.vehicle());
+    in.policy_timestamp = now;
+    in.manual_trigger = spec.trigger == TriggerMode::manual &&
+                        episode.obstacle_distance().along_lane_m <= scenario.manual_trigger_distance_m;
+    const auto start = std::chrono::steady_clock::now();
+    const executive::TickOutput out = supervisor.tick(in);
+    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+
+    const bool responding = out.response_step > 0;
+    if (out.response_step == 1) {
+      ++record.responses;
+      if (!record.triggered) {
+        record.triggered = true;
+        record.trigger_tick = episode.tick();
       }
-      if ((fired || manual) && !(manual && record.triggered)) {
-        std::vector<double> before;
-        for (std::size_t k = 0; k < recent.size(); ++k) before.push_back(recent[k]);
-        responder->begin(before);
-        response_step = 1;
-        ++record.responses;
-        if (!record.triggered) {
-          record.triggered = true;
-          record.trigger_tick = episode.tick();
-        }
-        record.last_trigger_distance = episode.obstacle_distance();
-        record.response_errors.clear();
-      } else {
-        (void)recent.push(error);
-      }
+      record.last_trigger_distance = episode.obstacle_distance();
+      record.response_errors.clear();
     }
-    hal::Action action = policy;
-    Driver driver = Driver::policy;
-    if (response_step >= 1 && response_step <= kSteps) {
-      const auto start = std::chrono::steady_clock::now();
-      const bo::ResponseStep step = responder->step(error, policy);
-      const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
-      responder_us_total += us;
-      record.responder_step_us_max = std::max(record.responder_step_us_max, us);
-      record.response_errors.push_back(error);
-      action = step.action;
-      driver = Driver::responder;
-      if (++response_step > kSteps) {
-        // Re-arm: the detector's window is cleared and must refill (M ticks) before it can fire
-        // again, so the rise that started this response cannot restart it at once.
-        response_step = 0;
-        (void)detector.configure(detector_config);
-        recent.clear();
-      }
+    if (responding) {
+      record.response_errors.push_back(out.error);
+      response_us += us;
+      ++response_ticks;
+      record.response_tick_us_max = std::max(record.response_tick_us_max, us);
+    } else {
+      monitor_us += us;
+      ++monitor_ticks;
     }
-    (void)simulator.step(action, driver, *frame);
+    (void)simulator.step(out.action, responding ? Driver::responder : Driver::policy, *frame);
   }
 
   const Outcome& outcome = episode.outcome();
@@ -127,8 +113,8 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   if (outcome.at_trigger) record.at_trigger = *outcome.at_trigger;
   record.min_clearance_m = outcome.min_clearance_m;
   record.ticks = outcome.ticks;
-  if (!record.response_errors.empty())
-    record.responder_step_us_mean = responder_us_total / static_cast<double>(record.response_errors.size());
+  if (response_ticks > 0) record.response_tick_us_mean = response_us / response_ticks;
+  if (monitor_ticks > 0) record.monitor_tick_us_mean = monitor_us / monitor_ticks;
   return record;
 }
 

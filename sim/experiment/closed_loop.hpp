@@ -1,16 +1,18 @@
 #pragma once
 // One closed-loop run of the paper's experiment (METHOD.md section 7): the autopilot (the
-// trained policy's stand-in) drives a scenario; every tick the camera frame goes through the
-// VAE, e_t into the emergency detector; at the trigger a responder owns the actuators for
-// N = 30 ticks, then the autopilot again until the episode ends.
+// trained policy's stand-in) drives a scenario, and the firmware's own tick
+// (executive::Supervisor: camera frame -> VAE -> e_t -> detector -> responder or policy) decides
+// every action, in lockstep with the simulator (simulated time, 50 ms per tick). At a trigger a
+// responder owns the actuators for N = 30 ticks, then the autopilot again until the episode ends.
 //
 //   Test 1 (20 km/h): the detector triggers (ULe of the scenario's location).
 //   Test 2 (30 km/h): the trigger is manual, at the scenario's manual trigger distance (along the
 //                     lane, centre to centre), the same place for every responder.
 //
-// After a response the detector re-arms (its window cleared, M ticks to refill) and may trigger
-// again, as the runtime's supervisor does; a manual trigger fires once. `at_trigger` is the
-// first trigger's distance, `last_trigger_distance` the last one's.
+// After a response the detector re-arms (the supervisor's rule: its window cleared, M ticks to
+// refill) and may trigger again; the manual trigger fires once. `at_trigger` is the first
+// trigger's distance, `last_trigger_distance` the last one's. The supervisor recovers from its
+// start-up failsafe on the first healthy tick (recovery_ticks = 1): the run starts monitoring.
 
 #include <cstdint>
 #include <memory>
@@ -18,19 +20,14 @@
 #include <vector>
 
 #include "algorithms/bo/responder.hpp"
-#include "hal/base/status.hpp"
-#include "hal/types/image.hpp"
+#include "runtime/executive/observation_model.hpp"
 #include "sim/episode/episode.hpp"
 #include "sim/scenario/scenario.hpp"
 
 namespace erm::sim {
 
-// e_t of a camera frame: the float or the int8 VAE.
-class ErrorModel {
- public:
-  virtual ~ErrorModel() = default;
-  virtual base::Result<double> error(const hal::Image& frame) noexcept = 0;
-};
+// e_t of a camera frame: the float or the int8 VAE (vae_error_model.hpp), or a test's fake.
+using ErrorModel = executive::ObservationModel;
 
 enum class TriggerMode : std::uint8_t { detector, manual };
 
@@ -60,7 +57,9 @@ struct RunRecord {
   ObstacleDistance last_trigger_distance{};
   double min_clearance_m = 0.0;
   std::vector<double> response_errors;  // e_t at steps 1..N of the last response
-  double responder_step_us_mean = 0.0, responder_step_us_max = 0.0;
+  // Wall time of the supervisor's tick (VAE + detector + responder), mean over the response
+  // ticks and over the monitoring ticks: the difference is the responder's step.
+  double response_tick_us_mean = 0.0, monitor_tick_us_mean = 0.0, response_tick_us_max = 0.0;
   std::uint32_t ticks = 0;
 };
 

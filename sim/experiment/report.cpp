@@ -77,13 +77,18 @@ void print_table(std::ostream& out, const CampaignConfig& config, const Campaign
   for (const auto& r : s.responders) {
     const auto centre = cli::summarize(trigger_distances(records, r, false));
     const auto gap = cli::summarize(trigger_distances(records, r, true));
-    std::vector<double> step_us;
-    for (const auto& rec : records)
-      if (rec.responder == r && rec.triggered) step_us.push_back(rec.responder_step_us_mean);
-    const auto us = cli::summarize(step_us);
+    std::vector<double> response_us, monitor_us;
+    for (const auto& rec : records) {
+      if (rec.responder != r) continue;
+      if (rec.triggered) response_us.push_back(rec.response_tick_us_mean);
+      monitor_us.push_back(rec.monitor_tick_us_mean);
+    }
+    const auto us = cli::summarize(response_us);
+    const auto base_us = cli::summarize(monitor_us);
     out << std::fixed << std::setprecision(1) << r << ": triggered " << centre.n << " runs; at trigger centre "
         << centre.median << " m (min " << centre.min << ", max " << centre.max << "), bumper gap " << gap.median
-        << " m; responder step " << std::setprecision(1) << us.median << " us median of run means\n";
+        << " m; tick " << std::setprecision(0) << us.median << " us responding vs " << base_us.median
+        << " us monitoring (medians of run means: the difference is the responder's step)\n";
   }
 }
 
@@ -124,7 +129,8 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
         .field("last_trigger_centre_m", r.last_trigger_distance.centre_m)
         .field("trigger_centre_m", r.at_trigger.centre_m).field("trigger_bumper_gap_m", r.at_trigger.bumper_gap_m)
         .field("min_clearance_m", std::isfinite(r.min_clearance_m) ? r.min_clearance_m : -1.0)
-        .field("responder_step_us_mean", r.responder_step_us_mean).field("responder_step_us_max", r.responder_step_us_max)
+        .field("response_tick_us_mean", r.response_tick_us_mean).field("response_tick_us_max", r.response_tick_us_max)
+        .field("monitor_tick_us_mean", r.monitor_tick_us_mean)
         .field("ticks", static_cast<std::uint64_t>(r.ticks));
     json.key("response_errors").begin_array();
     for (double e : r.response_errors) json.value(e);

@@ -8,29 +8,27 @@
 namespace erm::sim {
 namespace {
 
-class Int8ErrorModel final : public ErrorModel {
+// A VAE and its observation adapter, owned together.
+template <class Vae>
+class OwnedObservation final : public ErrorModel {
  public:
-  explicit Int8ErrorModel(const int8::Int8Model& model) : vae_(model) {}
-  base::Result<double> error(const hal::Image& frame) noexcept override { return vae_.reconstruction_error(frame); }
+  template <class Arg>
+  explicit OwnedObservation(Arg&& arg) : vae_(std::forward<Arg>(arg)), adapter_(vae_) {}
+  base::Result<double> reconstruction_error(const hal::Image& frame) noexcept override {
+    return adapter_.reconstruction_error(frame);
+  }
 
  private:
-  int8::Int8Vae vae_;
-};
-
-class FloatErrorModel final : public ErrorModel {
- public:
-  explicit FloatErrorModel(std::vector<float> params) : vae_(std::move(params)) {}
-  base::Result<double> error(const hal::Image& frame) noexcept override { return vae_.reconstruction_error(frame); }
-
- private:
-  vae::FloatVae vae_;
+  Vae vae_;
+  executive::VaeObservation<Vae> adapter_;
 };
 
 }  // namespace
 
 std::unique_ptr<ErrorModel> load_error_model(const std::string& path) {
-  if (model_io::is_int8_model_path(path)) return std::make_unique<Int8ErrorModel>(model_io::read_int8_model(path).value());
-  return std::make_unique<FloatErrorModel>(model_io::read_vae(path).value().parameters);
+  if (model_io::is_int8_model_path(path))
+    return std::make_unique<OwnedObservation<int8::Int8Vae>>(model_io::read_int8_model(path).value());
+  return std::make_unique<OwnedObservation<vae::FloatVae>>(model_io::read_vae(path).value().parameters);
 }
 
 }  // namespace erm::sim

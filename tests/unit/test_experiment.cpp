@@ -15,7 +15,7 @@ namespace {
 class ConstantError final : public sim::ErrorModel {
  public:
   explicit ConstantError(double e) : e_(e) {}
-  base::Result<double> error(const hal::Image&) noexcept override { return e_; }
+  base::Result<double> reconstruction_error(const hal::Image&) noexcept override { return e_; }
 
  private:
   double e_;
