@@ -8,5 +8,6 @@ int bo_bench(int argc, const char* const* argv);
 int sim_bench(int argc, const char* const* argv);
 int vae_bench(int argc, const char* const* argv);
 int train_bench(int argc, const char* const* argv);
+int tick_bench(int argc, const char* const* argv);
 
 }  // namespace erm::bench

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
       {"sim", erm::bench::sim_bench, "camera frame and simulation step (targets: 0.5 ms, 1 ms)"},
       {"vae", erm::bench::vae_bench, "float VAE inference on one frame, one thread"},
       {"train", erm::bench::train_bench, "VAE training throughput (target: >= 300 images/s)"},
+      {"tick", erm::bench::tick_bench, "the firmware's whole tick at n = 29 (target: p99 <= 1 ms)"},
   };
   return erm::cli::run_subcommands(
       "erm-bench", "Repeated timed runs after warm-up; prints median, p99 and max (--json for machines).",
