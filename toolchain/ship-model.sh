@@ -5,7 +5,8 @@
 #      its model card vae.card.json;
 #   3. the nine scenarios' error profiles: erm-sim error-profile (e_t with and without the
 #      obstacle along each approach) -> nominal errors per location;
-#   4. ULe per location: erm-model calibrate (Burr III, rho = 0.995, METHOD.md section 4)
+#   4. ULe per location: erm-model calibrate (Burr III, rho = 0.995, METHOD.md section 4), and
+#      beside it ule_detector (the detector's statistic's maximum on the nominal runs + 5 %)
 #      -> runtime/models/vae.thresholds.json;
 #   5. the int8 model: erm-model quantize (512 nominal frames, ranges at the 0.99999 quantiles) -> vae.ermq, its
 #      accuracy report vae.quantize.json;
@@ -43,14 +44,15 @@ calibrate_all() {
     printf '  "source": "nominal e_t along the scenarios'"'"' approaches without their obstacles (erm-sim error-profile)",\n'
     printf '  "locations": {'
     for file in "$work"/profile/nominal_errors_*.txt; do
-      local location json ule n
+      local location json ule n detector
       location=$(basename "$file" .txt | sed 's/nominal_errors_//')
       json=$("$bin/erm-model" calibrate --errors "$file" --dist burr3 --rho 0.995 --json)
       ule=$(sed -n 's/.*"ule": \([0-9.e+-]*\).*/\1/p' <<<"$json")
       n=$(sed -n 's/.*"n": \([0-9]*\).*/\1/p' <<<"$json")
       [ "$first" -eq 1 ] || printf ','
       first=0
-      printf '\n    "%s": {"ule": %s, "n": %s}' "$location" "$ule" "$n"
+      detector=$(awk -v l="$location" '$1 == l { printf "%.6f", 1.05 * $2 }' "$work/profile/detector_statistic_max.txt")
+      printf '\n    "%s": {"ule": %s, "n": %s, "ule_detector": %s}' "$location" "$ule" "$n" "$detector"
     done
     printf '\n  }\n}\n'
   } >"$out"

@@ -1,7 +1,10 @@
 #pragma once
 // The detection thresholds file (runtime/models/vae.thresholds.json, toolchain/ship-model.sh):
-//   {"format": "erm-thresholds/1", ..., "locations": {"A": {"ule": 248.6, ...}, ...}}
-// ULe per location letter, on the 0-255 e_t scale.
+//   {"format": "erm-thresholds/1", ..., "locations": {"A": {"ule": 248.6, "ule_detector": 427.1, ...}, ...}}
+// ULe per location letter, on the 0-255 e_t scale, under one of several keys:
+//   ule           the paper's recipe: the rho = 0.995 quantile of a Burr III fit to nominal e_t
+//   ule_detector  the lowest ULe at which the detector did not fire on any nominal run (its
+//                 statistic's maximum there, + 5 %): a threshold for the detector, not for e_t
 
 #include <map>
 #include <string>
@@ -9,6 +12,6 @@
 namespace erm::sim {
 
 // Throws cli::InputError naming the file and field ("...: locations.A.ule: expected a number").
-std::map<char, double> read_thresholds(const std::string& path);
+std::map<char, double> read_thresholds(const std::string& path, const std::string& key = "ule");
 
 }  // namespace erm::sim

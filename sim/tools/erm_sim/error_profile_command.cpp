@@ -6,7 +6,8 @@
 // ULe is calibrated from (toolchain/ship-model.sh).
 //
 // Writes into --out-dir: error_vs_distance.png (one panel per scenario), reconstructions.png
-// (frames beside their reconstructions), nominal_errors_<location>.txt, and profile.json.
+// (frames beside their reconstructions), nominal_errors_<location>.txt,
+// detector_statistic_max.txt and profile.json.
 //
 // The detector's own statistic on the nominal errors is recorded too: min of its last q
 // extrapolated values (what must exceed ULe to fire), per location; its maximum over the
@@ -316,6 +317,12 @@ int error_profile_command(int argc, const char* const* argv) {
 
   draw_profiles(profiles, ule, dir + "/error_vs_distance.png");
   draw_reconstructions(order, shots, dir + "/reconstructions.png");
+  {  // "A 406.79": the detector statistic's maximum per location, for toolchain/ship-model.sh
+    std::ofstream out(dir + "/detector_statistic_max.txt");
+    out.precision(10);
+    for (const auto& [location, values] : statistic_by_location) out << location << ' ' << cli::summarize(values).max << "\n";
+    if (!out) throw cli::InputError(dir + ": cannot write detector_statistic_max.txt");
+  }
   for (const auto& [location, errors] : nominal_by_location) {
     std::ofstream out(dir + "/nominal_errors_" + location + ".txt");
     out.precision(10);

@@ -45,6 +45,7 @@ int experiment_command(int argc, const char* const* argv) {
       .option("model", "MODEL", "the VAE: .ermq (int8, as the firmware) or .safetensors (float)",
               "runtime/models/vae.ermq")
       .option("thresholds", "FILE", "ULe per location", "runtime/models/vae.thresholds.json")
+      .option("ule-key", "KEY", "which ULe of the file: ule (Burr III, rho = 0.995) or ule_detector", "ule")
       .option("json", "OUT", "write the summary and every run as JSON")
       .option("figure", "PNG", "write the Figure 3 analogue (scenario 1) here");
   if (!args.parse(argc, argv, 2)) return 0;
@@ -64,7 +65,7 @@ int experiment_command(int argc, const char* const* argv) {
   config.jobs = static_cast<unsigned>(args.get_int("jobs", 1, 64));
   config.seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
   config.model_path = args.get("model");
-  if (config.speed_kmh == 20.0) config.ule = sim::read_thresholds(args.get("thresholds"));
+  if (config.speed_kmh == 20.0) config.ule = sim::read_thresholds(args.get("thresholds"), args.get("ule-key"));
 
   std::size_t total = 0;
   for (const auto& s : config.scenarios) total += static_cast<std::size_t>(sim::replications_of(config, s)) * config.responders.size();
