@@ -41,8 +41,8 @@ option(ERM_NATIVE_SIMD "Compile the VAE's float kernels for the build machine's 
 
 function(erm_host_simd target)
   if(ERM_NATIVE_SIMD)
-    # GCC 12 reports its own AVX-512 intrinsics (_mm256_undefined_pd's self-initialisation,
-    # inlined into Eigen's GEMM) as "may be used uninitialized"; nothing of ours is involved.
-    target_compile_options(${target} PRIVATE -march=native -Wno-maybe-uninitialized)
+    # GCC 12 reports its own AVX-512 intrinsics (the _mm*_undefined_* self-initialisation,
+    # inlined into Eigen's GEMM) as "(may be) used uninitialized"; nothing of ours is involved.
+    target_compile_options(${target} PRIVATE -march=native -Wno-maybe-uninitialized -Wno-uninitialized)
   endif()
 endfunction()
