@@ -36,6 +36,7 @@ std::vector<RunRecord> run_campaign(const CampaignConfig& config, const std::fun
         spec.trigger = config.speed_kmh > 25.0 ? TriggerMode::manual : TriggerMode::detector;
         spec.ule = ule;
         spec.responder = responder;
+        spec.bo = config.bo;
         specs.push_back(spec);
       }
   }

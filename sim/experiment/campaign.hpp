@@ -20,6 +20,7 @@ struct CampaignConfig {
   unsigned jobs = 2;
   std::string model_path;               // .ermq or .safetensors, loaded once per thread
   std::map<char, double> ule;           // per location (Test 1)
+  bo::ResponderConfig bo{};             // the GP-UCB responder's free choices
 };
 
 // Runs in a fixed order (scenario, responder, replication) whatever the thread count; `progress`

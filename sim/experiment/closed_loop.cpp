@@ -16,12 +16,13 @@
 
 namespace erm::sim {
 
-std::unique_ptr<bo::Responder> make_responder(const std::string& name, std::uint64_t seed) {
+std::unique_ptr<bo::Responder> make_responder(const std::string& name, std::uint64_t seed,
+                                              const bo::ResponderConfig& bo_config) {
   if (name == "bo") {
-    bo::ResponderConfig config;
+    bo::ResponderConfig config = bo_config;
     config.seed = seed;
     auto responder = std::make_unique<bo::GpUcbResponder>();
-    (void)responder->configure(config);  // the defaults with a seed: valid
+    if (responder->configure(config) != base::Status::ok) return nullptr;
     return responder;
   }
   if (name == "random") return std::make_unique<bo::RandomResponder>(seed);
@@ -46,8 +47,8 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   const std::uint64_t responder_seed = spec.seed * 1'000'003ULL + spec.replication;
   std::unique_ptr<bo::Responder> responder = spec.responder == "swerve"
                                                  ? std::make_unique<SwerveResponder>(episode, autopilot)
-                                                 : make_responder(spec.responder, responder_seed);
-  if (!responder) throw std::runtime_error("unknown responder '" + spec.responder + "'");
+                                                 : make_responder(spec.responder, responder_seed, spec.bo);
+  if (!responder) throw std::runtime_error("unknown responder '" + spec.responder + "' (or an invalid bo configuration)");
 
   executive::Supervisor supervisor(model, *responder);
   executive::SupervisorConfig config;

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "algorithms/bo/gp_ucb_responder.hpp"
 #include "algorithms/bo/responder.hpp"
 #include "runtime/executive/observation_model.hpp"
 #include "sim/episode/episode.hpp"
@@ -39,6 +40,7 @@ struct RunSpec {
   TriggerMode trigger = TriggerMode::detector;
   double ule = 0.0;  // detector threshold (Test 1)
   std::string responder;  // bo, random, none, brake, swerve
+  bo::ResponderConfig bo{};  // the GP-UCB responder's settings (its seed is set per run)
 };
 
 struct RunRecord {
@@ -63,9 +65,11 @@ struct RunRecord {
   std::uint32_t ticks = 0;
 };
 
-// A new responder for a run ("bo", "random", "none", "brake"; "swerve" needs the episode and is
-// made inside run_closed_loop). nullptr for an unknown name.
-std::unique_ptr<bo::Responder> make_responder(const std::string& name, std::uint64_t seed);
+// A new responder for a run ("bo" with `bo_config` and `seed`, "random", "none", "brake";
+// "swerve" needs the episode and is made inside run_closed_loop). nullptr for an unknown name
+// or an invalid bo_config.
+std::unique_ptr<bo::Responder> make_responder(const std::string& name, std::uint64_t seed,
+                                              const bo::ResponderConfig& bo_config = {});
 
 // Runs `spec` to the end. Throws std::runtime_error for an unknown responder name.
 RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model);

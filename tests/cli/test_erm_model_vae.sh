@@ -82,6 +82,16 @@ expect_error 1 'bad_thresholds\.json.*locations\.A\.ule' -- "$sim_bin" error-pro
   --scenarios "$work/one" --thresholds "$work/bad_thresholds.json" --out-dir "$work/profile"
 expect_error 2 'percentile: must be in \(0\.9, 1\], got 0\.5' -- "$model_bin" quantize --model "$work/m.safetensors" \
   --calib "$work/ds.bin" --out "$work/x.ermq" --percentile 0.5
+# The campaign tool on one scenario: Table 1's JSON keys, and its options' one-line errors.
+"$sim_bin" experiment --suite "$work/one" --reps 1 --responders bo,none --model "$work/m.ermq" \
+  --thresholds "$work/thresholds.json" --first-action policy --json "$work/t1.json" >/dev/null 2>&1
+check "experiment JSON has summary.bo.success_pct" grep -qE '"success_pct": [0-9]' "$work/t1.json"
+check "experiment JSON has every run" grep -q '"responder": "none"' "$work/t1.json"
+expect_error 2 'first-action: expected neutral, policy or random' -- "$sim_bin" experiment --suite "$work/one" \
+  --model "$work/m.ermq" --thresholds "$work/thresholds.json" --first-action fly
+expect_error 2 'responders: unknown responder .fly.' -- "$sim_bin" experiment --suite "$work/one" \
+  --model "$work/m.ermq" --thresholds "$work/thresholds.json" --responders bo,fly
+expect_error 2 'speed: must be 20 or 30, got 25' -- "$sim_bin" experiment --suite "$work/one" --speed 25
 cp "$work/m.ermq" "$work/flipped.ermq"
 printf '\x01' | dd of="$work/flipped.ermq" bs=1 seek=100000 conv=notrunc 2>/dev/null
 expect_error 1 'flipped\.ermq: .*CRC' -- "$model_bin" infer --model "$work/flipped.ermq" --image "$work/frame.png"

@@ -46,6 +46,9 @@ int experiment_command(int argc, const char* const* argv) {
               "runtime/models/vae.ermq")
       .option("thresholds", "FILE", "ULe per location", "runtime/models/vae.thresholds.json")
       .option("ule-key", "KEY", "which ULe of the file: ule (Burr III, rho = 0.995) or ule_detector", "ule")
+      .option("first-action", "KIND", "GP-UCB's data-free first step: neutral, policy or random", "neutral")
+      .option("length-scale", "L", "GP-UCB's kernel length-scale in both action components", "0.1")
+      .option("smoothing-window", "W", "GP-UCB's moving-average window on e_t before the rate", "3")
       .option("json", "OUT", "write the summary and every run as JSON")
       .option("figure", "PNG", "write the Figure 3 analogue (scenario 1) here");
   if (!args.parse(argc, argv, 2)) return 0;
@@ -65,6 +68,16 @@ int experiment_command(int argc, const char* const* argv) {
   config.jobs = static_cast<unsigned>(args.get_int("jobs", 1, 64));
   config.seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
   config.model_path = args.get("model");
+  const std::string first = args.get("first-action");
+  if (first == "neutral") config.bo.first_action = bo::FirstAction::neutral;
+  else if (first == "policy") config.bo.first_action = bo::FirstAction::policy;
+  else if (first == "random") config.bo.first_action = bo::FirstAction::random;
+  else throw cli::UsageError("--first-action: expected neutral, policy or random, got '" + first + "'");
+  const double length_scale = args.get_double("length-scale");
+  config.bo.gp.kernel.length_scales = {length_scale, length_scale};
+  config.bo.smoothing.window = static_cast<std::size_t>(args.get_int("smoothing-window", 1, 30));
+  if (const char* problem = bo::validate(config.bo); *problem != '\0')
+    throw cli::UsageError(std::string("--first-action/--length-scale/--smoothing-window: ") + problem);
   if (config.speed_kmh == 20.0) config.ule = sim::read_thresholds(args.get("thresholds"), args.get("ule-key"));
 
   std::size_t total = 0;
