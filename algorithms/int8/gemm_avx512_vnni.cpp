@@ -11,6 +11,7 @@
 #include <cstring>
 
 #include "algorithms/int8/gemm.hpp"
+#include "algorithms/int8/gemm_tiling.hpp"
 
 namespace erm::int8 {
 namespace {
@@ -79,19 +80,17 @@ void row_block(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed
   }
 }
 
+struct Rows {
+  template <int R>
+  static void run(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed, int cols, int depth,
+                  std::int32_t* d, std::size_t ldd) noexcept {
+    row_block<R>(a, lda, packed, cols, depth, d, ldd);
+  }
+};
+
 void gemm(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed, int rows, int cols, int depth,
           std::int32_t* d, std::size_t ldd) noexcept {
-  int p = 0;
-  for (; p + 4 <= rows; p += 4)
-    row_block<4>(a + static_cast<std::size_t>(p) * lda, lda, packed, cols, depth, d + static_cast<std::size_t>(p) * ldd, ldd);
-  const std::uint8_t* a_rest = a + static_cast<std::size_t>(p) * lda;
-  std::int32_t* d_rest = d + static_cast<std::size_t>(p) * ldd;
-  switch (rows - p) {
-    case 3: row_block<3>(a_rest, lda, packed, cols, depth, d_rest, ldd); break;
-    case 2: row_block<2>(a_rest, lda, packed, cols, depth, d_rest, ldd); break;
-    case 1: row_block<1>(a_rest, lda, packed, cols, depth, d_rest, ldd); break;
-    default: break;
-  }
+  for_row_blocks<Rows>(a, lda, packed, rows, cols, depth, d, ldd);
 }
 
 constexpr GemmKernel kAvx512Vnni{KernelIsa::avx512_vnni, packed_size, pack, gemm};

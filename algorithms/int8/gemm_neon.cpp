@@ -17,6 +17,7 @@
 #include <cstring>
 
 #include "algorithms/int8/gemm.hpp"
+#include "algorithms/int8/gemm_tiling.hpp"
 
 #ifndef HWCAP_ASIMDDP
 #define HWCAP_ASIMDDP (1 << 20)
@@ -159,20 +160,18 @@ void dot_rows(const std::uint8_t* a, std::size_t lda, const std::int8_t* panels,
   }
 }
 
+struct Rows {
+  template <int R>
+  static void run(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed, int cols, int depth,
+                  std::int32_t* d, std::size_t ldd) noexcept {
+    dot_rows<R>(a, lda, packed, cols, depth, d, ldd);
+  }
+};
+
 void dot_gemm(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed, int rows, int cols, int depth,
               std::int32_t* d, std::size_t ldd) noexcept {
   const std::int8_t* panels = packed + sums_bytes(cols);
-  int p = 0;
-  for (; p + 4 <= rows; p += 4)
-    dot_rows<4>(a + static_cast<std::size_t>(p) * lda, lda, panels, cols, depth, d + static_cast<std::size_t>(p) * ldd, ldd);
-  const std::uint8_t* a_rest = a + static_cast<std::size_t>(p) * lda;
-  std::int32_t* d_rest = d + static_cast<std::size_t>(p) * ldd;
-  switch (rows - p) {
-    case 3: dot_rows<3>(a_rest, lda, panels, cols, depth, d_rest, ldd); break;
-    case 2: dot_rows<2>(a_rest, lda, panels, cols, depth, d_rest, ldd); break;
-    case 1: dot_rows<1>(a_rest, lda, panels, cols, depth, d_rest, ldd); break;
-    default: break;
-  }
+  for_row_blocks<Rows>(a, lda, panels, rows, cols, depth, d, ldd);
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) d[static_cast<std::size_t>(r) * ldd + static_cast<std::size_t>(c)] += 128 * column_sum(packed, c);
 }
