@@ -1,4 +1,5 @@
 add_subdirectory(cli)
+add_subdirectory(codec)
 add_subdirectory(executive)
 add_subdirectory(model_io)
 add_subdirectory(tools)

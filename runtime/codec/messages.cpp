@@ -1,0 +1,164 @@
+#include "runtime/codec/messages.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <span>
+
+#include "runtime/codec/crc8.hpp"
+
+namespace erm::codec {
+namespace {
+
+constexpr double kFractionScale = 65535.0;  // a in [0, 1] <-> u16 0..65535
+constexpr std::uint8_t kCounterMask = 0x0F;
+
+// The sanitised fraction rounded to the nearest u16 step, so the quantisation error is at most
+// half a step (0.5 / 65535) and 0, 0.5-ish and 1 survive the trip as exactly as they can.
+std::uint16_t quantize_fraction(double fraction) noexcept {
+  return static_cast<std::uint16_t>(std::lround(fraction * kFractionScale));
+}
+
+double dequantize_fraction(std::uint16_t raw) noexcept { return static_cast<double>(raw) / kFractionScale; }
+
+void put_u16(hal::CanFrame& frame, std::size_t offset, std::uint16_t value) noexcept {
+  frame.data[offset] = static_cast<std::uint8_t>(value & 0xFFU);  // Intel: low byte first
+  frame.data[offset + 1] = static_cast<std::uint8_t>(value >> 8);
+}
+
+std::uint16_t get_u16(const hal::CanFrame& frame, std::size_t offset) noexcept {
+  return static_cast<std::uint16_t>(frame.data[offset] | (frame.data[offset + 1] << 8));
+}
+
+void put_action(hal::CanFrame& frame, hal::Action action) noexcept {
+  const hal::Action a = hal::sanitize(action);
+  put_u16(frame, 0, quantize_fraction(a.a1));
+  put_u16(frame, 2, quantize_fraction(a.a2));
+}
+
+hal::Action get_action(const hal::CanFrame& frame) noexcept {
+  return {dequantize_fraction(get_u16(frame, 0)), dequantize_fraction(get_u16(frame, 2))};
+}
+
+// The data ID in the CRC is the frame's own CAN ID: the receiver uses the ID it expects, so a
+// frame copied onto another ID does not verify there.
+std::uint8_t message_crc(std::uint32_t id, const hal::CanFrame& frame) noexcept {
+  const std::array<std::uint8_t, 2> data_id{static_cast<std::uint8_t>(id & 0xFFU),
+                                            static_cast<std::uint8_t>((id >> 8) & 0xFFU)};
+  const std::uint8_t crc = crc8_sae_j1850(data_id);
+  return crc8_sae_j1850(std::span<const std::uint8_t>(frame.data.data(), kCrcByte), crc);
+}
+
+hal::CanFrame empty_frame(std::uint32_t id) noexcept {
+  hal::CanFrame frame;
+  frame.id = id;
+  frame.length = kMessageLength;
+  return frame;
+}
+
+// Writes the alive counter and the CRC: the last step of every encoder.
+hal::CanFrame seal(hal::CanFrame frame, std::uint8_t alive_counter) noexcept {
+  frame.data[kAliveCounterByte] = static_cast<std::uint8_t>(alive_counter & kCounterMask);
+  frame.data[kCrcByte] = message_crc(frame.id, frame);
+  return frame;
+}
+
+bool any_set(const hal::CanFrame& frame, std::size_t first, std::size_t last) noexcept {
+  for (std::size_t i = first; i <= last; ++i) {
+    if (frame.data[i] != 0) return true;
+  }
+  return false;
+}
+
+// The checks that depend on the message's signals (the frame format is already known good).
+DecodeError check_payload(const hal::CanFrame& frame, std::uint32_t id) noexcept {
+  switch (id) {
+    case kPolicyCommandId:
+      return any_set(frame, 4, 5) ? DecodeError::reserved_not_zero : DecodeError::none;
+    case kTestTriggerId:
+      return (frame.data[0] & 0xFEU) != 0 || any_set(frame, 1, 5) ? DecodeError::reserved_not_zero
+                                                                   : DecodeError::none;
+    case kActuatorCommandId:
+      return frame.data[4] > kSupervisorFailsafe || frame.data[5] > kMaxResponseStep
+                 ? DecodeError::value_out_of_range
+                 : DecodeError::none;
+    default:
+      return DecodeError::unknown_message;
+  }
+}
+
+}  // namespace
+
+const char* to_string(DecodeError error) noexcept {
+  switch (error) {
+    case DecodeError::none: return "none";
+    case DecodeError::unknown_message: return "unknown_message";
+    case DecodeError::wrong_id: return "wrong_id";
+    case DecodeError::extended_id: return "extended_id";
+    case DecodeError::not_classic: return "not_classic";
+    case DecodeError::wrong_length: return "wrong_length";
+    case DecodeError::crc_mismatch: return "crc_mismatch";
+    case DecodeError::counter_high_nibble: return "counter_high_nibble";
+    case DecodeError::reserved_not_zero: return "reserved_not_zero";
+    case DecodeError::value_out_of_range: return "value_out_of_range";
+  }
+  return "unknown";
+}
+
+DecodeError check(const hal::CanFrame& frame, std::uint32_t expected_id) noexcept {
+  if (expected_id != kPolicyCommandId && expected_id != kTestTriggerId && expected_id != kActuatorCommandId) {
+    return DecodeError::unknown_message;
+  }
+  if (frame.id != expected_id) return DecodeError::wrong_id;
+  if (frame.extended_id) return DecodeError::extended_id;
+  if (frame.fd || frame.bit_rate_switch) return DecodeError::not_classic;
+  if (frame.length != kMessageLength) return DecodeError::wrong_length;
+  if (frame.data[kCrcByte] != message_crc(expected_id, frame)) return DecodeError::crc_mismatch;
+  if ((frame.data[kAliveCounterByte] & ~kCounterMask) != 0) return DecodeError::counter_high_nibble;
+  return check_payload(frame, expected_id);
+}
+
+hal::CanFrame encode(const PolicyCommand& message, std::uint8_t alive_counter) noexcept {
+  hal::CanFrame frame = empty_frame(kPolicyCommandId);
+  put_action(frame, message.action);
+  return seal(frame, alive_counter);
+}
+
+hal::CanFrame encode(const TestTrigger& message, std::uint8_t alive_counter) noexcept {
+  hal::CanFrame frame = empty_frame(kTestTriggerId);
+  frame.data[0] = message.manual_trigger ? 0x01 : 0x00;
+  return seal(frame, alive_counter);
+}
+
+hal::CanFrame encode(const ActuatorCommand& message, std::uint8_t alive_counter) noexcept {
+  hal::CanFrame frame = empty_frame(kActuatorCommandId);
+  put_action(frame, message.action);
+  frame.data[4] = std::min(message.supervisor_state, kSupervisorFailsafe);
+  frame.data[5] = std::min(message.response_step, kMaxResponseStep);
+  return seal(frame, alive_counter);
+}
+
+base::Status decode(const hal::CanFrame& frame, PolicyCommand& out, std::uint8_t& alive_counter) noexcept {
+  if (check(frame, kPolicyCommandId) != DecodeError::none) return base::Status::invalid_argument;
+  out.action = get_action(frame);
+  alive_counter = frame.data[kAliveCounterByte];
+  return base::Status::ok;
+}
+
+base::Status decode(const hal::CanFrame& frame, TestTrigger& out, std::uint8_t& alive_counter) noexcept {
+  if (check(frame, kTestTriggerId) != DecodeError::none) return base::Status::invalid_argument;
+  out.manual_trigger = (frame.data[0] & 0x01U) != 0;
+  alive_counter = frame.data[kAliveCounterByte];
+  return base::Status::ok;
+}
+
+base::Status decode(const hal::CanFrame& frame, ActuatorCommand& out, std::uint8_t& alive_counter) noexcept {
+  if (check(frame, kActuatorCommandId) != DecodeError::none) return base::Status::invalid_argument;
+  out.action = get_action(frame);
+  out.supervisor_state = frame.data[4];
+  out.response_step = frame.data[5];
+  alive_counter = frame.data[kAliveCounterByte];
+  return base::Status::ok;
+}
+
+}  // namespace erm::codec

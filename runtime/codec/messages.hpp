@@ -1,0 +1,83 @@
+#pragma once
+// The CAN messages between erm and the vehicle (layouts also in erm.dbc and README.md).
+// All three: classic CAN, standard 11-bit ID, 8 data bytes, Intel (little-endian) signals, and the
+// same protection, after AUTOSAR E2E:
+//   byte 6 = alive counter 0..15 in the low nibble (high nibble 0),
+//   byte 7 = CRC-8 SAE J1850 over the data ID (the CAN ID, low byte then high byte) followed by
+//            bytes 0..6 — a frame replayed on another ID fails its CRC.
+// Encoders always produce a frame their decoder accepts; decoders accept nothing else.
+
+#include <cstdint>
+
+#include "hal/base/status.hpp"
+#include "hal/types/action.hpp"
+#include "hal/types/can_frame.hpp"
+
+namespace erm::codec {
+
+inline constexpr std::uint32_t kPolicyCommandId = 0x110;    // policy ECU -> erm: the action the trained policy wants
+inline constexpr std::uint32_t kTestTriggerId = 0x111;      // test bench -> erm: the manual trigger (the paper's 30 km/h tests)
+inline constexpr std::uint32_t kActuatorCommandId = 0x120;  // erm -> actuators: the action to apply
+inline constexpr std::uint8_t kMessageLength = 8;
+
+inline constexpr std::uint8_t kAliveCounterByte = 6;
+inline constexpr std::uint8_t kCrcByte = 7;
+
+// Byte 4 of ActuatorCommand. The values are erm::executive::SupervisorState's (monitoring 0,
+// responding 1, failsafe 2, runtime/executive/supervisor_state.hpp); kept equal by hand because
+// the codec must not depend on the executive.
+inline constexpr std::uint8_t kSupervisorMonitoring = 0;
+inline constexpr std::uint8_t kSupervisorResponding = 1;
+inline constexpr std::uint8_t kSupervisorFailsafe = 2;
+inline constexpr std::uint8_t kMaxResponseStep = 30;  // = executive::kMaxResponseSteps (the GP's capacity)
+
+struct PolicyCommand {
+  hal::Action action{};
+};
+
+struct TestTrigger {
+  bool manual_trigger = false;
+};
+
+struct ActuatorCommand {
+  hal::Action action = hal::kSafeAction;
+  std::uint8_t supervisor_state = kSupervisorFailsafe;
+  std::uint8_t response_step = 0;  // i = 1..N while responding, else 0
+};
+
+// Why a decoder refused a frame, for tests and logs; the first failing check is reported, in
+// this order.
+enum class DecodeError : std::uint8_t {
+  none,
+  unknown_message,      // expected_id is not one of ours
+  wrong_id,
+  extended_id,
+  not_classic,          // FD format or bit-rate switch
+  wrong_length,         // length != 8
+  crc_mismatch,
+  counter_high_nibble,  // byte 6 above 15
+  reserved_not_zero,    // a reserved bit or byte is set
+  value_out_of_range,   // supervisor_state > 2 or response_step > 30
+};
+
+const char* to_string(DecodeError error) noexcept;  // stable, lower-case, never null
+
+// The first reason `frame` is not a valid message with identifier `expected_id`, or none.
+// The decoders below refuse exactly the frames for which this is not none.
+DecodeError check(const hal::CanFrame& frame, std::uint32_t expected_id) noexcept;
+
+// Encoders: the action is sanitised (hal::sanitize) and quantised as round(a × 65535); the alive
+// counter is taken mod 16. ActuatorCommand fields outside their domain are clamped so that the
+// frame still decodes: a supervisor_state above failsafe is sent as failsafe (the cautious
+// reading), a response_step above 30 as 30.
+hal::CanFrame encode(const PolicyCommand& message, std::uint8_t alive_counter) noexcept;
+hal::CanFrame encode(const TestTrigger& message, std::uint8_t alive_counter) noexcept;
+hal::CanFrame encode(const ActuatorCommand& message, std::uint8_t alive_counter) noexcept;
+
+// Decoders: ok and `out`/`alive_counter` written, or invalid_argument and both untouched. The
+// sequence check of the counter is the caller's (AliveCounterCheck): it needs per-sender state.
+base::Status decode(const hal::CanFrame& frame, PolicyCommand& out, std::uint8_t& alive_counter) noexcept;
+base::Status decode(const hal::CanFrame& frame, TestTrigger& out, std::uint8_t& alive_counter) noexcept;
+base::Status decode(const hal::CanFrame& frame, ActuatorCommand& out, std::uint8_t& alive_counter) noexcept;
+
+}  // namespace erm::codec
