@@ -1,5 +1,6 @@
 add_subdirectory(cli)
 add_subdirectory(codec)
 add_subdirectory(executive)
+add_subdirectory(ecu)
 add_subdirectory(model_io)
 add_subdirectory(tools)

@@ -57,8 +57,13 @@ erm_unit_test(erm_test_executive SOURCES unit/test_executive.cpp
   LIBS erm_executive erm_clock_drivers erm_rt_setup erm_telemetry_io erm_cli)
 erm_unit_test(erm_test_codec SOURCES unit/test_codec.cpp LIBS erm_codec)
 target_compile_definitions(erm_test_codec PRIVATE ERM_DBC_PATH="${PROJECT_SOURCE_DIR}/runtime/codec/erm.dbc")
-
 erm_unit_test(erm_test_drivers SOURCES unit/test_loopback_can.cpp unit/test_frame_mailbox.cpp LIBS erm_can_loopback erm_camera_drivers erm_clock_drivers)
+erm_unit_test(erm_test_ecu_closed_loop SOURCES unit/test_ecu_closed_loop.cpp
+  LIBS erm_ecu erm_observation_loader erm_sim_plant erm_experiment erm_can_loopback erm_camera_drivers erm_clock_drivers
+  LABELS integration)
+target_compile_definitions(erm_test_ecu_closed_loop PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios"
+  ERM_MODEL_PATH="${PROJECT_SOURCE_DIR}/runtime/models/vae.ermq")
+
 add_subdirectory(bench)
 add_subdirectory(cli)
 add_subdirectory(fuzz)

@@ -1,1 +1,2 @@
 add_subdirectory(erm_model)
+add_subdirectory(erm_ecu)

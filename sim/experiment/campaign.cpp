@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "sim/experiment/vae_error_model.hpp"
+#include "runtime/ecu/observation_loader.hpp"
 
 namespace erm::sim {
 
@@ -48,7 +48,7 @@ std::vector<RunRecord> run_campaign(const CampaignConfig& config, const std::fun
   std::string failure;
   auto worker = [&] {
     try {
-      auto model = load_error_model(config.model_path);
+      auto model = ecu::load_observation_model(config.model_path);
       for (std::size_t k = next++; k < specs.size() && !failed; k = next++) {
         records[k] = run_closed_loop(specs[k], *model);
         ++done;

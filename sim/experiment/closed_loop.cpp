@@ -4,50 +4,24 @@
 #include <limits>
 #include <stdexcept>
 
-#include "algorithms/bo/baseline_responders.hpp"
-#include "algorithms/bo/gp_ucb_responder.hpp"
+#include "algorithms/bo/responder_factory.hpp"
 #include "runtime/executive/supervisor.hpp"
-#include "sim/autopilot/autopilot.hpp"
-#include "sim/episode/episode_setup.hpp"
 #include "sim/experiment/swerve_responder.hpp"
-#include "sim/render/lighting.hpp"
-#include "sim/simulator/simulator.hpp"
-#include "sim/world/town_map.hpp"
+#include "sim/plant/scenario_world.hpp"
 
 namespace erm::sim {
 
-std::unique_ptr<bo::Responder> make_responder(const std::string& name, std::uint64_t seed,
-                                              const bo::ResponderConfig& bo_config) {
-  if (name == "bo") {
-    bo::ResponderConfig config = bo_config;
-    config.seed = seed;
-    auto responder = std::make_unique<bo::GpUcbResponder>();
-    if (responder->configure(config) != base::Status::ok) return nullptr;
-    return responder;
-  }
-  if (name == "random") return std::make_unique<bo::RandomResponder>(seed);
-  if (name == "none") return std::make_unique<bo::NoActionResponder>();
-  if (name == "brake") return std::make_unique<bo::FullBrakeResponder>();
-  return nullptr;
-}
-
 RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   const Scenario& scenario = *spec.scenario;
-  ScenarioDraw draw = sim::draw(scenario, spec.seed, spec.replication);
-  // The drawn speed offset applies around this run's target (Test 2 runs the same draws at 30).
-  draw.speed_kmh = spec.target_speed_kmh + draw.speed_offset_kmh;
-  const TownMap& map = nominal_town();
-  const VehicleParams vehicle;
-  Simulator simulator(Episode(map, make_setup(scenario, draw), vehicle), CameraConfig{},
-                      make_lighting(draw.sun_elevation_deg, draw.sun_azimuth_deg, draw.brightness, draw.haze),
-                      draw.noise_seed);
+  ScenarioWorld world(scenario, spec.seed, spec.replication, spec.target_speed_kmh);
+  Simulator& simulator = world.simulator;
   Episode& episode = simulator.episode();
-  Autopilot autopilot(map.road(), vehicle, Lane::forward, episode.target_speed_mps());
+  Autopilot& autopilot = world.autopilot;
 
   const std::uint64_t responder_seed = spec.seed * 1'000'003ULL + spec.replication;
   std::unique_ptr<bo::Responder> responder = spec.responder == "swerve"
                                                  ? std::make_unique<SwerveResponder>(episode, autopilot)
-                                                 : make_responder(spec.responder, responder_seed, spec.bo);
+                                                 : bo::make_responder(spec.responder, responder_seed, spec.bo);
   if (!responder) throw std::runtime_error("unknown responder '" + spec.responder + "' (or an invalid bo configuration)");
 
   executive::Supervisor supervisor(model, *responder);

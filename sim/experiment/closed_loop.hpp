@@ -27,7 +27,7 @@
 
 namespace erm::sim {
 
-// e_t of a camera frame: the float or the int8 VAE (vae_error_model.hpp), or a test's fake.
+// e_t of a camera frame: the float or the int8 VAE (runtime/ecu/observation_loader.hpp), or a test's fake.
 using ErrorModel = executive::ObservationModel;
 
 enum class TriggerMode : std::uint8_t { detector, manual };
@@ -65,13 +65,8 @@ struct RunRecord {
   std::uint32_t ticks = 0;
 };
 
-// A new responder for a run ("bo" with `bo_config` and `seed`, "random", "none", "brake";
-// "swerve" needs the episode and is made inside run_closed_loop). nullptr for an unknown name
-// or an invalid bo_config.
-std::unique_ptr<bo::Responder> make_responder(const std::string& name, std::uint64_t seed,
-                                              const bo::ResponderConfig& bo_config = {});
-
-// Runs `spec` to the end. Throws std::runtime_error for an unknown responder name.
+// Runs `spec` to the end. The responder: bo::make_responder(spec.responder), or "swerve" (it
+// needs the episode, so it is made here). Throws std::runtime_error for an unknown name.
 RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model);
 
 }  // namespace erm::sim

@@ -7,3 +7,5 @@ set_tests_properties(cli_erm_sim PROPERTIES LABELS "integration")
 add_test(NAME cli_erm_model_vae COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_erm_model_vae.sh $<TARGET_FILE_DIR:erm-model>
   $<TARGET_FILE_DIR:erm-sim> ${PROJECT_SOURCE_DIR}/sim/scenarios)
 set_tests_properties(cli_erm_model_vae PROPERTIES LABELS "integration")
+add_test(NAME cli_erm_ecu COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_erm_ecu.sh $<TARGET_FILE_DIR:erm-ecu> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_erm_ecu PROPERTIES LABELS "integration")

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "algorithms/bo/responder_factory.hpp"
 #include "runtime/cli/args.hpp"
 #include "runtime/cli/number_file.hpp"
 #include "runtime/cli/progress_bar.hpp"
@@ -62,7 +63,7 @@ int experiment_command(int argc, const char* const* argv) {
   config.replications = static_cast<int>(args.get_int("reps", 0, 100'000));
   config.responders = split_list(args.get("responders"));
   for (const auto& r : config.responders)
-    if (r != "swerve" && !sim::make_responder(r, 1))
+    if (r != "swerve" && !bo::make_responder(r, 1))
       throw cli::UsageError("--responders: unknown responder '" + r + "' (bo, random, none, brake, swerve)");
   if (config.responders.empty()) throw cli::UsageError("--responders: empty list");
   config.jobs = static_cast<unsigned>(args.get_int("jobs", 1, 64));

@@ -1,0 +1,220 @@
+#include "runtime/ecu/ecu_config.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include "algorithms/bo/responder_factory.hpp"
+
+namespace erm::ecu {
+namespace {
+
+// One row of the table. `set` throws std::invalid_argument with the problem ("must be in
+// [1, 64], got 80"); the caller adds where and which parameter.
+struct Parameter {
+  const char* name;
+  const char* unit;
+  const char* meaning;
+  std::string range;
+  std::function<void(EcuConfig&, std::string_view)> set;
+  std::function<std::string(const EcuConfig&)> get;
+};
+
+std::string quoted(std::string_view text) { return "'" + std::string(text) + "'"; }
+
+double parse_number(std::string_view text) {
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(value))
+    throw std::invalid_argument("expected a number, got " + quoted(text));
+  return value;
+}
+
+std::string format_number(double value) {
+  std::ostringstream out;
+  out.precision(12);
+  out << value;
+  return out.str();
+}
+
+std::string range_text(double min, double max) { return "[" + format_number(min) + ", " + format_number(max) + "]"; }
+
+template <class T>
+Parameter number(const char* name, const char* unit, double min, double max, const char* meaning,
+                 T& (*field)(EcuConfig&)) {
+  const bool integral = std::is_integral_v<T>;
+  return {name, unit, meaning, range_text(min, max) + (integral ? " integer" : ""),
+          [=](EcuConfig& c, std::string_view text) {
+            const double value = parse_number(text);
+            if (integral && value != std::floor(value)) throw std::invalid_argument("expected an integer, got " + quoted(text));
+            if (value < min || value > max) throw std::invalid_argument("must be in " + range_text(min, max) + ", got " + quoted(text));
+            field(c) = static_cast<T>(value);
+          },
+          [=](const EcuConfig& c) { return format_number(static_cast<double>(field(const_cast<EcuConfig&>(c)))); }};
+}
+
+Parameter flag(const char* name, const char* meaning, bool& (*field)(EcuConfig&)) {
+  return {name, "", meaning, "true|false",
+          [=](EcuConfig& c, std::string_view text) {
+            if (text != "true" && text != "false") throw std::invalid_argument("expected true or false, got " + quoted(text));
+            field(c) = text == "true";
+          },
+          [=](const EcuConfig& c) -> std::string { return field(const_cast<EcuConfig&>(c)) ? "true" : "false"; }};
+}
+
+// A word from a fixed list, stored as the enum value at the same index.
+template <class T>
+Parameter choice(const char* name, const char* meaning, std::vector<std::string> words, std::vector<T> values,
+                 T& (*field)(EcuConfig&)) {
+  std::string range;
+  for (const auto& w : words) range += (range.empty() ? "" : "|") + w;
+  return {name, "", meaning, range,
+          [=](EcuConfig& c, std::string_view text) {
+            for (std::size_t i = 0; i < words.size(); ++i)
+              if (words[i] == text) {
+                field(c) = values[i];
+                return;
+              }
+            throw std::invalid_argument("expected one of " + range + ", got " + quoted(text));
+          },
+          [=](const EcuConfig& c) {
+            for (std::size_t i = 0; i < words.size(); ++i)
+              if (values[i] == field(const_cast<EcuConfig&>(c))) return words[i];
+            return std::string("?");
+          }};
+}
+
+const std::vector<Parameter>& table() {
+  using bo::FirstAction;
+  static const std::vector<Parameter> parameters = {
+      {"model.path", "", "the VAE: .ermq = int8 (the default), .safetensors = float", "file",
+       [](EcuConfig& c, std::string_view t) {
+         if (t.empty()) throw std::invalid_argument("expected a file name");
+         c.model_path = t;
+       },
+       [](const EcuConfig& c) { return c.model_path; }},
+      number("detector.ule", "e_t", 0.0, 65025.0, "ULe: the threshold on the extrapolated e_t (0-255 scale; 0 = unset)",
+             +[](EcuConfig& c) -> double& { return c.supervisor.detector.ule; }),
+      number("detector.window", "ticks", 3, 64, "M: errors in the quadratic fit",
+             +[](EcuConfig& c) -> std::size_t& { return c.supervisor.detector.window_size; }),
+      number("detector.horizon", "ticks", 1, 100, "K: ticks extrapolated ahead",
+             +[](EcuConfig& c) -> std::size_t& { return c.supervisor.detector.horizon_steps; }),
+      number("detector.confirm", "ticks", 1, 100, "q: last extrapolated values that must all exceed ULe",
+             +[](EcuConfig& c) -> std::size_t& { return c.supervisor.detector.confirm_steps; }),
+      choice<std::string>("response.responder", "who answers an emergency", {"bo", "random", "none", "brake"},
+                          {"bo", "random", "none", "brake"}, +[](EcuConfig& c) -> std::string& { return c.responder; }),
+      number("response.steps", "ticks", 1, 30, "N: ticks the responder owns the actuators",
+             +[](EcuConfig& c) -> std::size_t& { return c.supervisor.response_steps; }),
+      number("response.seed", "", 0, 9.007e15, "seed of the random responder and of GP-UCB's random first action",
+             +[](EcuConfig& c) -> std::uint64_t& { return c.responder_seed; }),
+      choice<FirstAction>("response.first_action", "GP-UCB's data-free first step", {"neutral", "policy", "random"},
+                          {FirstAction::neutral, FirstAction::policy, FirstAction::random},
+                          +[](EcuConfig& c) -> FirstAction& { return c.bo.first_action; }),
+      number("response.length_scale", "action", 0.01, 10.0, "GP-UCB's Matern 5/2 length-scale in both action components",
+             +[](EcuConfig& c) -> double& { return c.bo.gp.kernel.length_scales[0]; }),
+      number("response.smoothing_window", "ticks", 1, 30, "moving average over e_t before the error-rate",
+             +[](EcuConfig& c) -> std::size_t& { return c.bo.smoothing.window; }),
+      number("failsafe.frame_timeout_ms", "ms", 1, 10'000, "oldest camera frame still fresh",
+             +[](EcuConfig& c) -> std::int64_t& { return c.supervisor.frame_timeout_ms; }),
+      number("failsafe.policy_timeout_ms", "ms", 1, 10'000, "oldest policy command still fresh",
+             +[](EcuConfig& c) -> std::int64_t& { return c.supervisor.policy_timeout_ms; }),
+      number("failsafe.recovery_ticks", "ticks", 1, 1'000, "healthy ticks in a row that end the failsafe",
+             +[](EcuConfig& c) -> std::size_t& { return c.supervisor.recovery_ticks; }),
+      number("loop.period_ms", "ms", 1, 1'000, "tick period (50 = 20 Hz, the paper's)",
+             +[](EcuConfig& c) -> std::int64_t& { return c.period_ms; }),
+      flag("rt.lock_memory", "mlockall: no page faults on the tick path", +[](EcuConfig& c) -> bool& { return c.lock_memory; }),
+      number("rt.prefault_stack_kib", "KiB", 0, 65'536, "stack touched at start-up (0 = skip)",
+             +[](EcuConfig& c) -> std::size_t& { return c.prefault_stack_kib; }),
+      number("rt.fifo_priority", "", 0, 99, "SCHED_FIFO priority (0 = ordinary scheduling)",
+             +[](EcuConfig& c) -> int& { return c.fifo_priority; }),
+      number("rt.cpu", "", -1, 1023, "CPU to pin the tick to (-1 = any)", +[](EcuConfig& c) -> int& { return c.cpu; }),
+  };
+  return parameters;
+}
+
+std::string_view trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t\r");
+  if (first == std::string_view::npos) return {};
+  const auto last = s.find_last_not_of(" \t\r");
+  return s.substr(first, last - first + 1);
+}
+
+}  // namespace
+
+void set_parameter(EcuConfig& config, std::string_view name, std::string_view value, const std::string& where) {
+  for (const Parameter& p : table()) {
+    if (name != p.name) continue;
+    try {
+      p.set(config, value);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(where + ": " + std::string(name) + ": " + e.what());
+    }
+    // The GP's length-scale is one number for both action components.
+    config.bo.gp.kernel.length_scales[1] = config.bo.gp.kernel.length_scales[0];
+    return;
+  }
+  throw ConfigError(where + ": unknown parameter " + quoted(name) + " (erm-ecu --print-config lists them)");
+}
+
+void apply_config_text(EcuConfig& config, std::string_view text, const std::string& source) {
+  std::set<std::string, std::less<>> seen;
+  std::size_t line_number = 0;
+  while (!text.empty()) {
+    const auto end = text.find('\n');
+    std::string_view line = text.substr(0, end);
+    text = end == std::string_view::npos ? std::string_view{} : text.substr(end + 1);
+    ++line_number;
+    line = trim(line.substr(0, line.find('#')));
+    if (line.empty()) continue;
+    const std::string where = source + ":" + std::to_string(line_number);
+    const auto equals = line.find('=');
+    if (equals == std::string_view::npos) throw ConfigError(where + ": expected 'name = value', got " + quoted(line));
+    const std::string_view name = trim(line.substr(0, equals));
+    if (!seen.insert(std::string(name)).second) throw ConfigError(where + ": " + std::string(name) + ": given twice");
+    set_parameter(config, name, trim(line.substr(equals + 1)), where);
+  }
+}
+
+void apply_config_file(EcuConfig& config, const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  apply_config_text(config, text.str(), path);
+}
+
+void validate(const EcuConfig& config) {
+  if (!(config.supervisor.detector.ule > 0.0))
+    throw ConfigError("detector.ule: not set (the calibrated ULe of the place, e.g. runtime/models/vae.thresholds.json)");
+  if (config.supervisor.detector.confirm_steps > config.supervisor.detector.horizon_steps)
+    throw ConfigError("detector.confirm: must be <= detector.horizon (" +
+                      std::to_string(config.supervisor.detector.horizon_steps) + "), got " +
+                      std::to_string(config.supervisor.detector.confirm_steps));
+  if (const char* problem = executive::validate(config.supervisor); *problem != '\0')
+    throw ConfigError(std::string("supervisor: ") + problem);
+  bo::ResponderConfig responder = config.bo;
+  responder.response_steps = config.supervisor.response_steps;
+  if (const char* problem = bo::validate(responder); *problem != '\0') throw ConfigError(std::string("response: ") + problem);
+}
+
+std::string describe_parameters(const EcuConfig& config) {
+  std::ostringstream out;
+  for (const Parameter& p : table()) {
+    out << "  " << p.name << " = " << p.get(config) << "\n      " << p.meaning << "; " << p.range;
+    if (*p.unit != '\0') out << " (" << p.unit << ")";
+    out << "\n";
+  }
+  return out.str();
+}
+
+std::string to_config_text(const EcuConfig& config) {
+  std::ostringstream out;
+  for (const Parameter& p : table()) out << p.name << " = " << p.get(config) << "\n";
+  return out.str();
+}
+
+}  // namespace erm::ecu

@@ -1,0 +1,65 @@
+#pragma once
+// erm-ecu's configuration: one typed parameter table (PX4's habit: name, default, allowed
+// range, unit, meaning) behind a plain `name = value` file and `--set name=value` on the
+// command line. Read and validated once at start-up; a bad entry is one line naming the
+// file, line, parameter and value. The tick never sees text.
+//
+//   # erm-ecu.conf
+//   model.path = runtime/models/vae.ermq
+//   detector.ule = 200          # e_t, 0-255 scale
+//   response.responder = bo
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "algorithms/bo/gp_ucb_responder.hpp"
+#include "runtime/executive/supervisor_config.hpp"
+
+namespace erm::ecu {
+
+struct EcuConfig {
+  std::string model_path = "runtime/models/vae.ermq";  // .ermq: int8 (default); .safetensors: float
+  std::string responder = "bo";                       // bo, random, none, brake
+  std::uint64_t responder_seed = 1;
+  // detector.ule starts unset (0): it belongs to the place the vehicle drives (per location,
+  // calibrated with the model); validate() refuses a configuration without one.
+  executive::SupervisorConfig supervisor = [] {
+    executive::SupervisorConfig c;
+    c.detector.ule = 0.0;
+    return c;
+  }();
+  bo::ResponderConfig bo{};
+  std::int64_t period_ms = 50;  // 20 Hz
+  // Optional real-time set-up (drivers/rt): each step is reported, none is fatal.
+  bool lock_memory = false;
+  std::size_t prefault_stack_kib = 0;
+  int fifo_priority = 0;  // 0: off
+  int cpu = -1;           // -1: not pinned
+};
+
+// "FILE:LINE: name: problem" (or "--set: name: problem").
+struct ConfigError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Sets one parameter from its text; `where` prefixes the error ("erm-ecu.conf:7").
+void set_parameter(EcuConfig& config, std::string_view name, std::string_view value, const std::string& where);
+
+// Applies every `name = value` line of `text` (# starts a comment; blank lines are ignored;
+// a parameter given twice is an error). `source` names the text in errors.
+void apply_config_text(EcuConfig& config, std::string_view text, const std::string& source);
+void apply_config_file(EcuConfig& config, const std::string& path);  // also: cannot read
+
+// Cross-field checks (the supervisor's and the responder's own validation, response length),
+// after every source has been applied. Throws ConfigError naming the parameter.
+void validate(const EcuConfig& config);
+
+// The table: one line per parameter with its current value, range or choices, unit, meaning.
+std::string describe_parameters(const EcuConfig& config);
+// A config file that reads back to `config`.
+std::string to_config_text(const EcuConfig& config);
+
+}  // namespace erm::ecu

@@ -1,0 +1,226 @@
+// The firmware node in closed loop with the simulated vehicle over the loopback CAN bus: the
+// shipped int8 VAE, the detector, the responders, the codec on both ends. What the plant
+// applies must be what the supervisor chose; a silent policy ECU or corrupted frames must end
+// in the failsafe or be refused; the direct closed loop of the experiments (no bus) must agree;
+// and a whole episode must not touch the heap.
+
+#include <catch2/catch.hpp>
+
+#include <memory>
+#include <vector>
+
+#include "algorithms/bo/responder_factory.hpp"
+#include "drivers/camera/frame_mailbox.hpp"
+#include "drivers/can_loopback/loopback_can_bus.hpp"
+#include "drivers/clock/simulated_clock.hpp"
+#include "runtime/codec/messages.hpp"
+#include "runtime/ecu/ecu.hpp"
+#include "runtime/ecu/observation_loader.hpp"
+#include "sim/experiment/closed_loop.hpp"
+#include "sim/plant/vehicle_plant.hpp"
+#include "sim/scenario/scenario.hpp"
+#include "tests/support/alloc_counter.hpp"
+
+using namespace erm;
+
+namespace {
+
+constexpr double kUleLocationA = 200.0;  // runtime/models/vae.thresholds.json, rounded
+
+sim::Scenario scenario(int id) {
+  return sim::load_scenario(std::string(ERM_SCENARIO_DIR) + "/scenario_" + std::to_string(id) + ".json");
+}
+
+executive::ObservationModel& shipped_model() {
+  static const auto model = ecu::load_observation_model(ERM_MODEL_PATH);
+  return *model;
+}
+
+// A CAN port between the plant and the bus that can lose or corrupt the plant's policy
+// commands: a silent policy ECU, or a noisy wire.
+class FaultyWire final : public hal::CanPort {
+ public:
+  explicit FaultyWire(hal::CanPort& inner) : inner_(inner) {}
+  base::Status try_send(const hal::CanFrame& frame) noexcept override {
+    if (frame.id == codec::kPolicyCommandId) {
+      ++policy_frames;
+      if (silent_from != 0 && policy_frames >= silent_from) return base::Status::ok;  // lost on the wire
+      if (corrupt_every != 0 && policy_frames % corrupt_every == 0) {
+        hal::CanFrame bad = frame;
+        bad.data[1] ^= 0x10;
+        ++corrupted;
+        return inner_.try_send(bad);
+      }
+    }
+    return inner_.try_send(frame);
+  }
+  base::Status try_receive(hal::CanFrame& out) noexcept override { return inner_.try_receive(out); }
+  hal::CanErrorState error_state() const noexcept override { return inner_.error_state(); }
+
+  std::uint64_t policy_frames = 0, silent_from = 0, corrupt_every = 0, corrupted = 0;
+
+ private:
+  hal::CanPort& inner_;
+};
+
+// One scenario run: node and plant on the bus, in lockstep, every tick recorded.
+struct Rig {
+  Rig(const sim::Scenario& s, const std::string& responder_name, double speed_kmh, double manual_distance_m = -1.0)
+      : world(std::make_unique<sim::ScenarioWorld>(s, 1, 0, speed_kmh)),
+        bus(clock),
+        wire(bus.node_b()),
+        responder(bo::make_responder(responder_name, 1)),
+        plant(std::make_unique<sim::VehiclePlant>(*world, wire, manual_distance_m)),
+        node(std::make_unique<ecu::Ecu>(shipped_model(), *responder, camera, bus.node_a(), clock)) {
+    executive::SupervisorConfig config;
+    config.detector.ule = manual_distance_m >= 0.0 ? 1e12 : kUleLocationA;
+    config.recovery_ticks = 1;  // as the experiments: monitoring from the first healthy tick
+    REQUIRE(node->configure(config) == base::Status::ok);
+    outputs.reserve(2000);
+    applied.reserve(2000);
+  }
+
+  // Publish, tick, apply: the order of erm-ecu's in-process task.
+  void tick() noexcept {
+    plant->publish(clock.now());
+    camera.publish(plant->frame());
+    outputs.push_back(node->tick());
+    (void)plant->advance();
+    applied.push_back(plant->applied());
+    clock.advance(std::chrono::milliseconds(50));
+  }
+  void run_to_end() noexcept {
+    while (!plant->done() && outputs.size() < 2000) tick();
+  }
+  const sim::Outcome& outcome() const { return world->simulator.episode().outcome(); }
+
+  drivers::SimulatedClock clock;
+  std::unique_ptr<sim::ScenarioWorld> world;
+  drivers::LoopbackCanBus bus;
+  FaultyWire wire;
+  drivers::FrameMailbox camera;
+  std::unique_ptr<bo::Responder> responder;
+  std::unique_ptr<sim::VehiclePlant> plant;
+  std::unique_ptr<ecu::Ecu> node;
+  std::vector<executive::TickOutput> outputs;
+  std::vector<codec::ActuatorCommand> applied;
+};
+
+}  // namespace
+
+TEST_CASE("ecu over CAN: the plant applies exactly what the supervisor chose, every tick", "[ecu][integration]") {
+  const sim::Scenario s = scenario(1);
+  Rig rig(s, "bo", 20.0);
+  rig.run_to_end();
+  REQUIRE(rig.plant->done());
+  const std::size_t ticks = rig.outputs.size();
+  CHECK(rig.node->counters().frames_received == ticks);
+  CHECK(rig.node->counters().policy_accepted == ticks);
+  CHECK(rig.node->counters().actuator_sent == ticks);
+  CHECK(rig.node->counters().rejected_format + rig.node->counters().rejected_counter == 0);
+  CHECK(rig.plant->counters().actuator_accepted == ticks);
+  CHECK(rig.plant->counters().actuator_rejected == 0);
+  CHECK(rig.plant->counters().actuator_missing == 0);
+  std::size_t responding = 0;
+  for (std::size_t k = 0; k < ticks; ++k) {
+    const auto& out = rig.outputs[k];
+    const auto& got = rig.applied[k];
+    // The u16 signal: half a step of 1/65535.
+    REQUIRE(std::abs(got.action.a1 - out.action.a1) <= 0.5 / 65535.0 + 1e-12);
+    REQUIRE(std::abs(got.action.a2 - out.action.a2) <= 0.5 / 65535.0 + 1e-12);
+    REQUIRE(got.supervisor_state == static_cast<std::uint8_t>(out.state));
+    REQUIRE(got.response_step == out.response_step);
+    responding += out.state == executive::SupervisorState::responding ? 1 : 0;
+  }
+  // The detector fired on the approach (scenario 1's car lifts e_t well above ULe A).
+  CHECK(responding >= 30);
+  CHECK(rig.outcome().trigger_tick.has_value());
+}
+
+TEST_CASE("ecu over CAN agrees with the experiments' direct closed loop", "[ecu][integration]") {
+  // Same scenario, draw, model and responder; the only difference is the bus (actions
+  // quantised to 1/65535). Full brake at the detector's trigger: the physics decides.
+  const sim::Scenario s = scenario(1);
+  Rig rig(s, "brake", 20.0);
+  rig.run_to_end();
+
+  sim::RunSpec spec;
+  spec.scenario = &s;
+  spec.ule = kUleLocationA;
+  spec.responder = "brake";
+  const sim::RunRecord direct = sim::run_closed_loop(spec, shipped_model());
+  REQUIRE(rig.outcome().trigger_tick.has_value());
+  CHECK(direct.triggered);
+  CHECK(*rig.outcome().trigger_tick == direct.trigger_tick);
+  CHECK(sim::to_string(rig.outcome().end) == direct.end);
+  CHECK(rig.outcome().ticks == direct.ticks);
+}
+
+TEST_CASE("ecu over CAN: the test bench's manual trigger starts the response at its distance", "[ecu][integration]") {
+  const sim::Scenario s = scenario(1);
+  Rig rig(s, "brake", 30.0, s.manual_trigger_distance_m);
+  rig.run_to_end();
+  REQUIRE(rig.outcome().at_trigger.has_value());
+  CHECK(rig.outcome().at_trigger->along_lane_m <= s.manual_trigger_distance_m);
+  CHECK(rig.outcome().at_trigger->along_lane_m > s.manual_trigger_distance_m - 1.0);  // within two ticks at 30 km/h
+  CHECK(rig.node->counters().trigger_accepted == rig.outputs.size());
+  bool manual = false;
+  const auto& log = rig.node->supervisor().transitions();
+  for (std::size_t i = 0; i < log.size(); ++i)
+    manual = manual || log[i].reason == executive::TransitionReason::manual_trigger;
+  CHECK(manual);
+}
+
+TEST_CASE("ecu over CAN: a silent policy ECU sends the vehicle into the failsafe's full brake", "[ecu][integration]") {
+  const sim::Scenario s = scenario(4);
+  Rig rig(s, "none", 20.0);
+  rig.wire.silent_from = 40;  // the 40th policy command and all after it are lost
+  rig.run_to_end();
+  // Commands 1..39 arrived (ticks 0..38); the last one is fresh up to 100 ms, inclusive:
+  // ticks 39 and 40 still monitor, tick 41 is the failsafe.
+  REQUIRE(rig.outputs.size() > 45);
+  CHECK(rig.outputs[40].state != executive::SupervisorState::failsafe);
+  CHECK(rig.outputs[41].state == executive::SupervisorState::failsafe);
+  CHECK(executive::has(rig.outputs[41].flags, executive::TickFlag::policy_stale));
+  for (std::size_t k = 41; k < rig.outputs.size(); ++k) {
+    REQUIRE(rig.outputs[k].state == executive::SupervisorState::failsafe);
+    REQUIRE(rig.applied[k].action.a1 == 0.0);  // full brake
+    REQUIRE(rig.applied[k].action.a2 == Approx(0.5).margin(1e-5));
+  }
+  // It stops long before scenario 4's obstacle, 60 +- 10 m ahead: no collision.
+  CHECK(rig.outcome().end == sim::EndReason::stopped);
+}
+
+TEST_CASE("ecu over CAN: corrupted policy commands are refused and counted, the rest pass", "[ecu][integration]") {
+  const sim::Scenario s = scenario(4);
+  Rig rig(s, "none", 20.0);
+  rig.wire.corrupt_every = 10;
+  for (int k = 0; k < 200; ++k) rig.tick();
+  const auto& c = rig.node->counters();
+  CHECK(rig.wire.corrupted == 20);
+  CHECK(c.rejected_format == 20);
+  CHECK(c.policy_accepted == 180);
+  // Each refused frame is a lost counter value for the frame after it; the 200th, the last
+  // sent, has none after it.
+  CHECK(c.counter_gaps == 19);
+  // One lost command is within the 100 ms timeout: never a failsafe after start-up.
+  for (std::size_t k = 1; k < rig.outputs.size(); ++k) REQUIRE(rig.outputs[k].state != executive::SupervisorState::failsafe);
+}
+
+TEST_CASE("ecu over CAN: a whole episode (plant + node, GP-UCB responses) allocates nothing", "[ecu][integration][alloc]") {
+  const sim::Scenario s = scenario(1);
+  Rig rig(s, "bo", 20.0);
+  rig.tick();  // start-up: the first tick may settle lazily initialised state
+  {
+    test::AllocationScope control;
+    auto* leak = new int(1);
+    CHECK(control.allocations() == 1);  // the counter sees the heap
+    delete leak;
+  }
+  test::AllocationScope scope;
+  rig.run_to_end();
+  CHECK(scope.allocations() == 0);
+  std::size_t responding = 0;
+  for (const auto& out : rig.outputs) responding += out.response_step > 0 ? 1 : 0;
+  CHECK(responding >= 30);  // the GP-UCB responder ran inside the counted scope
+}
