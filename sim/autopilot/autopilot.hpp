@@ -29,6 +29,15 @@ struct AutopilotParams {
   double lookahead_gain_s = 0.5;
   double lookahead_min_m = 2.5;
   double lookahead_max_m = 8.0;
+  // Far from the lane (after a lane change or an avoidance someone else steered) the goal is at
+  // least this many lateral offsets ahead, up to recovery_lookahead_max_m: the return then
+  // approaches the lane at about 11 degrees instead of at full lock, and the steering lag and
+  // rate limit cannot make it overshoot across the road (without it a 1.5 m offset at 20 km/h
+  // ended 4.7 m past the lane, over the kerb: tests/unit/test_episode.cpp). Within 0.5 m of the
+  // lane (all nominal driving stays within 0.3 m) the speed term above is the larger one, so
+  // lane keeping and the nominal dataset are unchanged.
+  double lookahead_per_offset = 5.0;
+  double recovery_lookahead_max_m = 20.0;
   // PI on the speed error, as an acceleration demand: 1 m/s^2 per m/s settles a step within a
   // couple of seconds against the 0.3 s powertrain lag without overshoot worth mentioning; the
   // integral only trims what the resistance feed-forward gets wrong.
@@ -59,11 +68,14 @@ class Autopilot {
     return hal::from_actuator_command(command(state, dt_s));
   }
 
-  double lookahead_m(double speed_mps) const noexcept;
-  // Pure pursuit alone: the steering fraction in [-1, 1] (negative = left, as ActuatorCommand).
-  double steering(const VehicleState& state) const noexcept { return steering_towards(state, lane_); }
-  // The same towards the centre of `goal_lane` while travelling in this autopilot's direction:
-  // with the other lane, a lane change (the swerve heuristic of the experiments).
+  // The pursuit's lookahead at a speed and a distance from the goal lane's centre.
+  double lookahead_m(double speed_mps, double lane_offset_m = 0.0) const noexcept;
+  // Pure pursuit alone: the steering fraction in [-1, 1] (negative = left, as ActuatorCommand),
+  // with the recovery lookahead when far from its lane.
+  double steering(const VehicleState& state) const noexcept;
+  // Towards the centre of `goal_lane` while travelling in this autopilot's direction, with the
+  // travel lookahead only: with the other lane, a brisk lane change (the swerve heuristic of the
+  // experiments).
   double steering_towards(const VehicleState& state, Lane goal_lane) const noexcept;
 
   Lane lane() const noexcept { return lane_; }
@@ -71,6 +83,8 @@ class Autopilot {
   void reset() noexcept { speed_integral_m_ = 0.0; }
 
  private:
+  double pursue(const VehicleState& state, Lane goal_lane, bool recovery) const noexcept;
+
   const RoadLoop* road_;
   VehicleParams vehicle_;
   Lane lane_;

@@ -16,30 +16,30 @@ int replications_of(const CampaignConfig& config, const Scenario& scenario) {
   return config.speed_kmh > 25.0 ? scenario.paper.replications_30kmh : scenario.paper.replications_20kmh;
 }
 
+RunSpec run_spec(const CampaignConfig& config, const Scenario& scenario, const std::string& responder, int replication) {
+  RunSpec spec;
+  spec.scenario = &scenario;
+  spec.seed = config.seed;
+  spec.replication = static_cast<std::uint32_t>(replication);
+  spec.target_speed_kmh = config.speed_kmh;
+  spec.trigger = config.speed_kmh > 25.0 ? TriggerMode::manual : TriggerMode::detector;
+  if (spec.trigger == TriggerMode::detector) {
+    const auto it = config.ule.find(scenario.location);
+    if (it == config.ule.end())
+      throw std::runtime_error(scenario.source + ": no ULe for location " + std::string(1, scenario.location) + " in the thresholds");
+    spec.ule = it->second;
+  }
+  spec.responder = responder;
+  spec.bo = config.bo;
+  spec.manual_trigger_distance_m = config.manual_trigger_distance_m;
+  return spec;
+}
+
 std::vector<RunRecord> run_campaign(const CampaignConfig& config, const std::function<void(std::size_t, std::size_t)>& progress) {
   std::vector<RunSpec> specs;
-  for (const Scenario& s : config.scenarios) {
-    double ule = 0.0;
-    if (config.speed_kmh <= 25.0) {
-      const auto it = config.ule.find(s.location);
-      if (it == config.ule.end())
-        throw std::runtime_error(s.source + ": no ULe for location " + std::string(1, s.location) + " in the thresholds");
-      ule = it->second;
-    }
+  for (const Scenario& s : config.scenarios)
     for (const auto& responder : config.responders)
-      for (int r = 0; r < replications_of(config, s); ++r) {
-        RunSpec spec;
-        spec.scenario = &s;
-        spec.seed = config.seed;
-        spec.replication = static_cast<std::uint32_t>(r);
-        spec.target_speed_kmh = config.speed_kmh;
-        spec.trigger = config.speed_kmh > 25.0 ? TriggerMode::manual : TriggerMode::detector;
-        spec.ule = ule;
-        spec.responder = responder;
-        spec.bo = config.bo;
-        specs.push_back(spec);
-      }
-  }
+      for (int r = 0; r < replications_of(config, s); ++r) specs.push_back(run_spec(config, s, responder, r));
   std::vector<RunRecord> records(specs.size());
   // Workers take the next run by index, so the records keep the spec order.
   std::atomic<std::size_t> next{0}, done{0};

@@ -21,6 +21,7 @@ struct CampaignConfig {
   std::string model_path;               // .ermq or .safetensors, loaded once per thread
   std::map<char, double> ule;           // per location (Test 1)
   bo::ResponderConfig bo{};             // the GP-UCB responder's free choices
+  double manual_trigger_distance_m = -1.0;  // Test 2; negative: each scenario file's
 };
 
 // Runs in a fixed order (scenario, responder, replication) whatever the thread count; `progress`
@@ -28,6 +29,10 @@ struct CampaignConfig {
 std::vector<RunRecord> run_campaign(const CampaignConfig& config, const std::function<void(std::size_t, std::size_t)>& progress);
 
 int replications_of(const CampaignConfig& config, const Scenario& scenario);
+
+// The spec of one run of the campaign (the same for run_campaign and for re-running a run to
+// plot it).
+RunSpec run_spec(const CampaignConfig& config, const Scenario& scenario, const std::string& responder, int replication);
 
 // Wilson score interval for k successes in n trials at 95 %: {lo, hi} as fractions.
 struct Interval {

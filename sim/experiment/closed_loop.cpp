@@ -37,6 +37,10 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   record.target_speed_kmh = spec.target_speed_kmh;
   record.replication = spec.replication;
 
+  record.draw = world.draw;
+  const double manual_distance_m =
+      spec.manual_trigger_distance_m >= 0.0 ? spec.manual_trigger_distance_m : scenario.manual_trigger_distance_m;
+
   auto frame = std::make_unique<hal::Image>();
   simulator.render(*frame);
   double response_us = 0.0, monitor_us = 0.0;
@@ -50,8 +54,7 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
     in.frame = frame.get();
     in.policy_action = autopilot.act(episode.vehicle());
     in.policy_timestamp = now;
-    in.manual_trigger = spec.trigger == TriggerMode::manual &&
-                        episode.obstacle_distance().along_lane_m <= scenario.manual_trigger_distance_m;
+    in.manual_trigger = spec.trigger == TriggerMode::manual && episode.obstacle_distance().along_lane_m <= manual_distance_m;
     const auto start = std::chrono::steady_clock::now();
     const executive::TickOutput out = supervisor.tick(in);
     const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
@@ -88,6 +91,7 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   if (outcome.at_trigger) record.at_trigger = *outcome.at_trigger;
   record.min_clearance_m = outcome.min_clearance_m;
   record.ticks = outcome.ticks;
+  if (spec.keep_path) record.path = episode.series();
   if (response_ticks > 0) record.response_tick_us_mean = response_us / response_ticks;
   if (monitor_ticks > 0) record.monitor_tick_us_mean = monitor_us / monitor_ticks;
   return record;

@@ -41,6 +41,10 @@ struct RunSpec {
   double ule = 0.0;  // detector threshold (Test 1)
   std::string responder;  // bo, random, none, brake, swerve
   bo::ResponderConfig bo{};  // the GP-UCB responder's settings (its seed is set per run)
+  // Test 2's trigger, along the lane, centre to centre; negative: the scenario file's. Another
+  // distance is a sensitivity study, not the paper's protocol.
+  double manual_trigger_distance_m = -1.0;
+  bool keep_path = false;  // copy the episode's time series into RunRecord::path (for plots)
 };
 
 struct RunRecord {
@@ -63,6 +67,8 @@ struct RunRecord {
   // ticks and over the monitoring ticks: the difference is the responder's step.
   double response_tick_us_mean = 0.0, monitor_tick_us_mean = 0.0, response_tick_us_max = 0.0;
   std::uint32_t ticks = 0;
+  ScenarioDraw draw;               // where the obstacle stood, the lighting (for plots)
+  std::vector<TickRecord> path;    // only with RunSpec::keep_path
 };
 
 // Runs `spec` to the end. The responder: bo::make_responder(spec.responder), or "swerve" (it

@@ -92,12 +92,45 @@ void print_table(std::ostream& out, const CampaignConfig& config, const Campaign
   }
 }
 
+void write_markdown(std::ostream& out, const CampaignConfig& config, const CampaignSummary& s,
+                    const std::vector<RunRecord>& records) {
+  out << "| scenario |";
+  for (const auto& r : s.responders) out << " " << r << " |";
+  out << "\n|---|";
+  for (std::size_t j = 0; j < s.responders.size(); ++j) out << "---|";
+  out << "\n";
+  for (std::size_t i = 0; i < s.scenario_ids.size(); ++i) {
+    out << "| " << s.scenario_ids[i] << " |";
+    for (std::size_t j = 0; j < s.responders.size(); ++j) {
+      const CellSummary& c = s.cells[i][j];
+      const Interval ci = wilson_95(c.successes, c.runs);
+      out << std::fixed << std::setprecision(0) << " " << c.success_pct() << " (" << 100 * ci.lo << "–" << 100 * ci.hi
+          << ") |";
+    }
+    out << "\n";
+  }
+  out << "| **average** |";
+  for (double a : s.average_pct) out << std::fixed << std::setprecision(1) << " **" << a << "** |";
+  out << "\n\n";
+  const char* trigger = config.speed_kmh > 25.0 ? "manual" : "detector";
+  for (const auto& r : s.responders) {
+    const auto centre = cli::summarize(trigger_distances(records, r, false));
+    const auto gap = cli::summarize(trigger_distances(records, r, true));
+    std::size_t runs = 0;
+    for (const auto& rec : records) runs += rec.responder == r ? 1 : 0;
+    out << std::setprecision(1) << "- " << r << ": " << centre.n << " of " << runs << " runs triggered (" << trigger
+        << "); first trigger median " << centre.median << " m centre to centre (" << gap.median << " m bumper gap), range "
+        << centre.min << "–" << centre.max << " m\n";
+  }
+}
+
 void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSummary& s,
                 const std::vector<RunRecord>& records, double wall_s) {
   cli::JsonWriter json(os);
   json.begin_object().field("format", "erm-campaign/1").field("speed_kmh", config.speed_kmh)
       .field("trigger", config.speed_kmh > 25.0 ? "manual" : "detector").field("seed", config.seed)
-      .field("model", config.model_path).field("wall_s", wall_s);
+      .field("model", config.model_path).field("wall_s", wall_s)
+      .field("manual_trigger_distance_m", config.manual_trigger_distance_m);
   json.key("summary").begin_object();
   for (std::size_t j = 0; j < s.responders.size(); ++j) {
     const auto centre = cli::summarize(trigger_distances(records, s.responders[j], false));

@@ -29,6 +29,10 @@ CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRec
 
 void print_table(std::ostream& out, const CampaignConfig& config, const CampaignSummary& summary,
                  const std::vector<RunRecord>& records);
+// Table 1 as a Markdown table (success % and Wilson 95 % interval per cell, the averages), then
+// one line per responder on where the first trigger happened.
+void write_markdown(std::ostream& out, const CampaignConfig& config, const CampaignSummary& summary,
+                    const std::vector<RunRecord>& records);
 void write_json(std::ostream& out, const CampaignConfig& config, const CampaignSummary& summary,
                 const std::vector<RunRecord>& records, double wall_s);
 // Figure 3's analogue for `scenario_id` as a PNG.

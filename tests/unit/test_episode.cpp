@@ -5,8 +5,11 @@
 // nothing per step.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
+#include <optional>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -145,6 +148,61 @@ TEST_CASE("a swerve into the adjacent lane at the trigger avoids a small obstacl
   }
   std::cout << "swerve avoided the obstacle in " << avoided << " of 9 scenarios\n";
   REQUIRE(avoided >= 1);
+}
+
+namespace {
+
+// Someone else changes lanes (ticks 10..39, pursuit of the other lane), then
+// the autopilot has the car back. Returns the run; `params` are the autopilot's.
+RunResult lane_change_then_autopilot(const Scenario& scenario, double speed_kmh, AutopilotParams params) {
+  ScenarioDraw d = draw(scenario, 1, 0);
+  d.speed_kmh = speed_kmh;
+  auto pilot = std::make_shared<std::optional<Autopilot>>();
+  return run_scenario(town(), scenario, d, [pilot, params, speed_kmh](const Episode& episode, Autopilot&) {
+    if (!*pilot) pilot->emplace(town().road(), VehicleParams{}, Lane::forward, speed_kmh / 3.6, params);
+    Autopilot& a = **pilot;
+    hal::ActuatorCommand c = a.command(episode.vehicle());
+    const bool changing = episode.tick() >= 10 && episode.tick() < 40;
+    // A brisk but drivable lane change: at most a fifth of full lock at 20 km/h, an eighth at 30.
+    const double limit = speed_kmh > 25.0 ? 0.12 : 0.2;
+    if (changing) c.steering = std::clamp(a.steering_towards(episode.vehicle(), Lane::backward), -limit, limit);
+    return Command{hal::from_actuator_command(c), changing ? Driver::responder : Driver::policy};
+  });
+}
+
+}  // namespace
+
+// After a lane change someone else steered (the swerve, or a response that went round the
+// obstacle), the worst-case agent must still follow the road: back into its lane without
+// crossing it by more than a few decimetres, never over a kerb. The positive control is the
+// pursuit without its recovery lookahead, which at 30 km/h overshoots across the road.
+TEST_CASE("the autopilot returns to its lane after a lane change without leaving the road") {
+  for (const double speed_kmh : {20.0, 30.0}) {
+    for (const Scenario& scenario : suite()) {
+      INFO("scenario " << scenario.id << " at " << speed_kmh << " km/h");
+      const RunResult run = lane_change_then_autopilot(scenario, speed_kmh, AutopilotParams{});
+      REQUIRE(!run.outcome.first_kerb_strike_tick);
+      REQUIRE((!run.outcome.collision || run.outcome.collision->with == HitKind::obstacle));
+      // 0.7-2.2 m into the other lane at the hand-back; back within 0.2 m 6 s later, and the
+      // overshoot past the centre (negative: right of it) under 0.3 m.
+      double overshoot_m = 0.0, error_at_6s_m = 1e9;
+      for (const TickRecord& r : run.series) {
+        if (r.tick < 40) continue;
+        overshoot_m = std::max(overshoot_m, -r.lane_error_m);
+        if (r.tick == 40 + 120) error_at_6s_m = std::abs(r.lane_error_m);
+      }
+      CHECK(overshoot_m < 0.3);
+      if (run.series.size() > 160) CHECK(error_at_6s_m < 0.2);
+    }
+  }
+  AutopilotParams without_recovery;
+  without_recovery.lookahead_per_offset = 0.0;
+  int left_the_road = 0;
+  for (const Scenario& scenario : suite()) {
+    const RunResult run = lane_change_then_autopilot(scenario, 30.0, without_recovery);
+    left_the_road += run.outcome.first_kerb_strike_tick ? 1 : 0;
+  }
+  CHECK(left_the_road >= 5);
 }
 
 TEST_CASE("same scenario, draw and controller: byte-identical time series") {

@@ -3,4 +3,4 @@ add_executable(erm-sim main.cpp approach.cpp render_command.cpp contact_sheet_co
   dataset_command.cpp plot_command.cpp scenario_run.cpp error_profile_command.cpp
   experiment_command.cpp)
 erm_target_defaults(erm-sim)
-target_link_libraries(erm-sim PRIVATE erm_cli erm_episode erm_simulator erm_render erm_scenario erm_world erm_dataset erm_base erm_vae erm_vae_file erm_int8 erm_int8_file erm_detection erm_experiment)
+target_link_libraries(erm-sim PRIVATE erm_cli erm_episode erm_simulator erm_render erm_scenario erm_world erm_dataset erm_base erm_vae erm_vae_file erm_int8 erm_int8_file erm_detection erm_experiment erm_observation_loader)

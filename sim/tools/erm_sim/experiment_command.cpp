@@ -10,11 +10,13 @@
 
 #include "algorithms/bo/responder_factory.hpp"
 #include "runtime/cli/args.hpp"
+#include "runtime/ecu/observation_loader.hpp"
 #include "runtime/cli/number_file.hpp"
 #include "runtime/cli/progress_bar.hpp"
 #include "sim/experiment/campaign.hpp"
 #include "sim/experiment/closed_loop.hpp"
 #include "sim/experiment/report.hpp"
+#include "sim/experiment/top_down_plot.hpp"
 #include "sim/experiment/thresholds.hpp"
 #include "sim/tools/erm_sim/commands.hpp"
 
@@ -27,6 +29,30 @@ std::vector<std::string> split_list(const std::string& text) {
   for (std::string item; std::getline(in, item, ',');)
     if (!item.empty()) out.push_back(item);
   return out;
+}
+
+// Re-runs replications 0 and 1 of the first scenario for each responder, keeping the path, and
+// draws them from above: DIR/topdown_s<ID>_<responder>_r<R>.png.
+void write_plots(const std::string& dir, const sim::CampaignConfig& config) {
+  std::filesystem::create_directories(dir);
+  const auto model = ecu::load_observation_model(config.model_path);
+  const sim::Scenario& scenario = config.scenarios.front();
+  for (const auto& responder : config.responders)
+    for (int r = 0; r < std::min(2, sim::replications_of(config, scenario)); ++r) {
+      sim::RunSpec spec = sim::run_spec(config, scenario, responder, r);
+      spec.keep_path = true;
+      const sim::RunRecord record = sim::run_closed_loop(spec, *model);
+      sim::TopDownRun run;
+      run.scenario = &scenario;
+      run.draw = record.draw;
+      run.path = record.path;
+      run.collided = !record.collision_with.empty();
+      run.title = "SCENARIO " + std::to_string(scenario.id) + " " + responder + " REP " + std::to_string(r) + ": " +
+                  (record.success ? "SUCCESS" : "COLLISION " + record.collision_with);
+      const std::string path = dir + "/topdown_s" + std::to_string(scenario.id) + "_" + responder + "_r" + std::to_string(r) + ".png";
+      sim::draw_top_down(path, run);
+      std::cout << "plot: " << path << "\n";
+    }
 }
 
 }  // namespace
@@ -50,8 +76,12 @@ int experiment_command(int argc, const char* const* argv) {
       .option("first-action", "KIND", "GP-UCB's data-free first step: neutral, policy or random", "neutral")
       .option("length-scale", "L", "GP-UCB's kernel length-scale in both action components", "0.1")
       .option("smoothing-window", "W", "GP-UCB's moving-average window on e_t before the rate", "3")
+      .option("manual-distance", "M", "Test 2's trigger distance, centre to centre along the lane, for every\n"
+              "scenario (a sensitivity study; default: each scenario file's)")
       .option("json", "OUT", "write the summary and every run as JSON")
-      .option("figure", "PNG", "write the Figure 3 analogue (scenario 1) here");
+      .option("markdown", "OUT", "write Table 1 and the trigger distances as Markdown")
+      .option("figure", "PNG", "write the Figure 3 analogue (scenario 1) here")
+      .option("plots", "DIR", "top-down plots of replications 0 and 1 of the first scenario per responder");
   if (!args.parse(argc, argv, 2)) return 0;
 
   sim::CampaignConfig config;
@@ -79,6 +109,11 @@ int experiment_command(int argc, const char* const* argv) {
   config.bo.smoothing.window = static_cast<std::size_t>(args.get_int("smoothing-window", 1, 30));
   if (const char* problem = bo::validate(config.bo); *problem != '\0')
     throw cli::UsageError(std::string("--first-action/--length-scale/--smoothing-window: ") + problem);
+  if (args.given("manual-distance")) {
+    config.manual_trigger_distance_m = args.get_double("manual-distance");
+    if (config.speed_kmh != 30.0 || !(config.manual_trigger_distance_m > 0.0 && config.manual_trigger_distance_m <= 60.0))
+      throw cli::UsageError("--manual-distance: needs --speed 30 and a distance in (0, 60] m, got " + args.get("manual-distance"));
+  }
   if (config.speed_kmh == 20.0) config.ule = sim::read_thresholds(args.get("thresholds"), args.get("ule-key"));
 
   std::size_t total = 0;
@@ -97,7 +132,13 @@ int experiment_command(int argc, const char* const* argv) {
     if (!out) throw cli::InputError(args.get("json") + ": cannot write");
     sim::write_json(out, config, summary, records, wall_s);
   }
+  if (args.given("markdown")) {
+    std::ofstream out(args.get("markdown"));
+    if (!out) throw cli::InputError(args.get("markdown") + ": cannot write");
+    sim::write_markdown(out, config, summary, records);
+  }
   if (args.given("figure")) sim::draw_response_figure(args.get("figure"), config.scenarios.front().id, config, records);
+  if (args.given("plots")) write_plots(args.get("plots"), config);
   return 0;
 }
 
