@@ -15,24 +15,26 @@ Autopilot::Autopilot(const RoadLoop& road, const VehicleParams& vehicle, Lane la
     : road_(&road), vehicle_(vehicle), lane_(lane), target_speed_mps_(target_speed_mps),
       params_(params) {}
 
-double Autopilot::lookahead_m(double speed_mps, double lane_offset_m) const noexcept {
+double Autopilot::lookahead_m(double speed_mps, double lane_offset_m, double per_offset) const noexcept {
   const double travel_m = std::clamp(params_.lookahead_gain_s * speed_mps, params_.lookahead_min_m, params_.lookahead_max_m);
-  const double recovery_m = std::min(params_.lookahead_per_offset * std::abs(lane_offset_m), params_.recovery_lookahead_max_m);
+  const double recovery_m = std::min(per_offset * std::abs(lane_offset_m), params_.recovery_lookahead_max_m);
   return std::max(travel_m, recovery_m);
 }
 
-double Autopilot::steering(const VehicleState& state) const noexcept { return pursue(state, lane_, true); }
-
-double Autopilot::steering_towards(const VehicleState& state, Lane goal_lane) const noexcept {
-  return pursue(state, goal_lane, false);
+double Autopilot::steering(const VehicleState& state) const noexcept {
+  return pursue(state, lane_, params_.lookahead_per_offset);
 }
 
-double Autopilot::pursue(const VehicleState& state, Lane goal_lane, bool recovery) const noexcept {
+double Autopilot::steering_towards(const VehicleState& state, Lane goal_lane, double lookahead_per_offset) const noexcept {
+  return pursue(state, goal_lane, lookahead_per_offset);
+}
+
+double Autopilot::pursue(const VehicleState& state, Lane goal_lane, double lookahead_per_offset) const noexcept {
   // The goal is taken a lookahead ahead in centreline arc length; on a curve the lane's own arc
   // is up to 7 % shorter or longer (1.75 m off a 25 m radius), which only scales the lookahead.
   const double s_m = road_->locate(state.pose.position()).s_m;
-  const double offset_m = recovery ? norm(state.pose.position() - road_->lane_pose(s_m, goal_lane).position()) : 0.0;
-  const double ahead_m = lookahead_m(state.speed_mps, offset_m);
+  const double offset_m = lookahead_per_offset > 0.0 ? norm(state.pose.position() - road_->lane_pose(s_m, goal_lane).position()) : 0.0;
+  const double ahead_m = lookahead_m(state.speed_mps, offset_m, lookahead_per_offset);
   const double goal_s_m = lane_ == Lane::forward ? s_m + ahead_m : s_m - ahead_m;
   const Vec2 goal = state.pose.to_local(road_->lane_pose(goal_s_m, goal_lane).position());
   const double distance_squared = norm_squared(goal);

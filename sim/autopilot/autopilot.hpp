@@ -68,22 +68,23 @@ class Autopilot {
     return hal::from_actuator_command(command(state, dt_s));
   }
 
-  // The pursuit's lookahead at a speed and a distance from the goal lane's centre.
-  double lookahead_m(double speed_mps, double lane_offset_m = 0.0) const noexcept;
+  // The pursuit's lookahead at a speed: the travel lookahead, or `per_offset` times the distance
+  // from the goal lane's centre if that is longer (up to recovery_lookahead_max_m).
+  double lookahead_m(double speed_mps, double lane_offset_m = 0.0, double per_offset = 0.0) const noexcept;
   // Pure pursuit alone: the steering fraction in [-1, 1] (negative = left, as ActuatorCommand),
   // with the recovery lookahead when far from its lane.
   double steering(const VehicleState& state) const noexcept;
-  // Towards the centre of `goal_lane` while travelling in this autopilot's direction, with the
-  // travel lookahead only: with the other lane, a brisk lane change (the swerve heuristic of the
-  // experiments).
-  double steering_towards(const VehicleState& state, Lane goal_lane) const noexcept;
+  // Towards the centre of `goal_lane` while travelling in this autopilot's direction: with the
+  // other lane, a lane change (the swerve heuristic of the experiments). The lookahead is at
+  // least `lookahead_per_offset` lateral offsets (0: the travel lookahead alone).
+  double steering_towards(const VehicleState& state, Lane goal_lane, double lookahead_per_offset = 0.0) const noexcept;
 
   Lane lane() const noexcept { return lane_; }
   double target_speed_mps() const noexcept { return target_speed_mps_; }
   void reset() noexcept { speed_integral_m_ = 0.0; }
 
  private:
-  double pursue(const VehicleState& state, Lane goal_lane, bool recovery) const noexcept;
+  double pursue(const VehicleState& state, Lane goal_lane, double lookahead_per_offset) const noexcept;
 
   const RoadLoop* road_;
   VehicleParams vehicle_;
