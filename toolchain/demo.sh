@@ -4,7 +4,10 @@
 #   2. Test 1 at 20 km/h: the nine scenarios x 2 replications x the GP-UCB responder (bo), random
 #      actions and no action, in closed loop: autopilot, camera, int8 VAE, detector (ULe per
 #      location from runtime/models/vae.thresholds.json), the firmware's supervisor;
-#      prints Table 1's layout, writes every run as JSON and the Figure 3 analogue.
+#      prints Table 1's layout, writes every run as JSON, the Figure 3 analogue and top-down
+#      plots of scenario 1;
+#   3. the firmware binary: erm-ecu runs scenario 1 on its in-process ports (the simulated
+#      vehicle on a loopback CAN bus), its telemetry and transitions written out.
 # The full campaign at the paper's replication counts: erm-sim experiment (README, "Tools").
 # usage: toolchain/demo.sh BIN_DIR      (outputs in build/demo/)
 set -euo pipefail
@@ -18,7 +21,13 @@ echo "== 1. the nine scenarios at their manual trigger distance"
 echo "== 2. Test 1 (20 km/h, detector trigger): 9 scenarios x 2 replications x bo, random, none"
 "$bin/erm-sim" experiment --speed 20 --reps 2 --responders bo,random,none \
   --model runtime/models/vae.ermq --thresholds runtime/models/vae.thresholds.json \
-  --json "$out/campaign_20kmh.json" --figure "$out/figure3_scenario1.png"
+  --json "$out/campaign_20kmh.json" --figure "$out/figure3_scenario1.png" --plots "$out"
 
 echo
-echo "outputs in $out/: contact_sheet.png, campaign_20kmh.json (every run), figure3_scenario1.png"
+echo "== 3. erm-ecu: the firmware on its ports, scenario 1, lockstep"
+"$bin/erm-ecu" --config runtime/ecu/erm-ecu.conf --scenario 1 \
+  --telemetry "$out/ecu_telemetry.csv" --transitions "$out/ecu_transitions.csv"
+
+echo
+echo "outputs in $out/: contact_sheet.png, campaign_20kmh.json (every run), figure3_scenario1.png,"
+echo "  topdown_s1_*.png (scenario 1 from above), ecu_telemetry.csv, ecu_transitions.csv"
