@@ -62,7 +62,8 @@ erm_unit_test(erm_test_ecu_closed_loop SOURCES unit/test_ecu_closed_loop.cpp
   LIBS erm_ecu erm_observation_loader erm_sim_plant erm_experiment erm_can_loopback erm_camera_drivers erm_clock_drivers
   LABELS integration)
 target_compile_definitions(erm_test_ecu_closed_loop PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios"
-  ERM_MODEL_PATH="${PROJECT_SOURCE_DIR}/runtime/models/vae.ermq")
+  ERM_MODEL_PATH="${PROJECT_SOURCE_DIR}/runtime/models/vae.ermq"
+  ERM_THRESHOLDS_PATH="${PROJECT_SOURCE_DIR}/runtime/models/vae.thresholds.json")
 
 add_subdirectory(bench)
 add_subdirectory(cli)

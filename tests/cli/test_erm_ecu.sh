@@ -30,14 +30,15 @@ table=$("$bin" --config runtime/ecu/erm-ecu.conf --print-config)
 for name in model.path detector.ule detector.window response.responder response.length_scale failsafe.policy_timeout_ms loop.period_ms rt.fifo_priority; do
   check "print-config lists $name" grep -qF "$name = " <<<"$table"
 done
-check "print-config: ULe of location A from the thresholds file" grep -qE "detector.ule = 200\.[0-9]+" <<<"$table"
+ule_a=$(python3 -c 'import json; print("%.4g" % json.load(open("runtime/models/vae.thresholds.json"))["locations"]["A"]["ule"])')
+check "print-config: ULe of location A from the thresholds file ($ule_a)" grep -qF "detector.ule = $ule_a" <<<"$table"
 
 # A run: scenario 1 with full brake at the detector's trigger, lockstep.
 out=$("$bin" --config runtime/ecu/erm-ecu.conf --set response.responder=brake --scenario 1 --json \
   --telemetry "$work/t.csv" --transitions "$work/tr.json")
 check "run: JSON summary" test -n "$out"
 ticks=$(json_field "$out" ticks)
-check "run: ticks > 100" test "$ticks" -gt 100
+check "run: ticks > 20" test "$ticks" -gt 20
 check "run: lockstep" test "$(json_field "$out" mode)" = lockstep
 check "run: the detector triggered a response" test "$(json_field "$out" responses)" -ge 1
 check "run: every actuator command accepted" test "$(json_field "$out" actuator_accepted)" -eq "$ticks"

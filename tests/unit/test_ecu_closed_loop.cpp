@@ -17,6 +17,7 @@
 #include "runtime/ecu/ecu.hpp"
 #include "runtime/ecu/observation_loader.hpp"
 #include "sim/experiment/closed_loop.hpp"
+#include "sim/experiment/thresholds.hpp"
 #include "sim/plant/vehicle_plant.hpp"
 #include "sim/scenario/scenario.hpp"
 #include "tests/support/alloc_counter.hpp"
@@ -25,10 +26,15 @@ using namespace erm;
 
 namespace {
 
-constexpr double kUleLocationA = 200.0;  // runtime/models/vae.thresholds.json, rounded
 
 sim::Scenario scenario(int id) {
   return sim::load_scenario(std::string(ERM_SCENARIO_DIR) + "/scenario_" + std::to_string(id) + ".json");
+}
+
+// Location A's ULe, calibrated with the shipped model (runtime/models/vae.thresholds.json).
+double ule_location_a() {
+  static const double ule = sim::read_thresholds(ERM_THRESHOLDS_PATH).at('A');
+  return ule;
 }
 
 executive::ObservationModel& shipped_model() {
@@ -73,7 +79,7 @@ struct Rig {
         plant(std::make_unique<sim::VehiclePlant>(*world, wire, manual_distance_m)),
         node(std::make_unique<ecu::Ecu>(shipped_model(), *responder, camera, bus.node_a(), clock)) {
     executive::SupervisorConfig config;
-    config.detector.ule = manual_distance_m >= 0.0 ? 1e12 : kUleLocationA;
+    config.detector.ule = manual_distance_m >= 0.0 ? 1e12 : ule_location_a();
     config.recovery_ticks = 1;  // as the experiments: monitoring from the first healthy tick
     REQUIRE(node->configure(config) == base::Status::ok);
     outputs.reserve(2000);
@@ -146,7 +152,7 @@ TEST_CASE("ecu over CAN agrees with the experiments' direct closed loop", "[ecu]
 
   sim::RunSpec spec;
   spec.scenario = &s;
-  spec.ule = kUleLocationA;
+  spec.ule = ule_location_a();
   spec.responder = "brake";
   const sim::RunRecord direct = sim::run_closed_loop(spec, shipped_model());
   REQUIRE(rig.outcome().trigger_tick.has_value());
