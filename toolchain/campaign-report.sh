@@ -4,7 +4,8 @@
 # paper-faithful setting, and a sensitivity study of Test 2's trigger distance; then
 # docs/report/campaign.md (the findings in docs/report/findings.md, then every table, the
 # figures and the commands) with its figures in docs/report/images/.
-# usage: toolchain/campaign-report.sh BIN_DIR      (about 10 min on the 2-core machine)
+# usage: toolchain/campaign-report.sh BIN_DIR      (about 6 min on the 2-core machine)
+# With REPORT_ONLY=1 the campaigns are not re-run: the report is assembled from build/report/.
 set -euo pipefail
 bin="$1"
 work=build/report
@@ -13,8 +14,8 @@ report=docs/report/campaign.md
 mkdir -p "$work" "$images"
 responders=bo,random,none,brake,swerve
 # The best variant of the GP-UCB responder's free choices (a sweep at 5 replications, findings.md).
-variant=(--first-action policy --length-scale 0.3)
-variant_text="first action = the policy's, length-scale 0.3"
+variant=(--first-action policy --length-scale 0.3 --smoothing-window 5)
+variant_text="first action = the policy's, length-scale 0.3, 5-tick smoothing"
 
 run() {  # run NAME ARGS...: one campaign -> $work/NAME.{json,md,txt}
   local name="$1"
@@ -23,6 +24,7 @@ run() {  # run NAME ARGS...: one campaign -> $work/NAME.{json,md,txt}
   "$bin/erm-sim" experiment "$@" --json "$work/$name.json" --markdown "$work/$name.md" | tee "$work/$name.txt"
 }
 
+if [ "${REPORT_ONLY:-0}" != 1 ]; then
 run test1 --speed 20 --responders "$responders" --figure "$images/figure3_test1.png" --plots "$images"
 run test1_variant --speed 20 --responders bo "${variant[@]}"
 run test2 --speed 30 --responders "$responders" --figure "$images/figure3_test2.png"
@@ -30,6 +32,7 @@ run test2_variant --speed 30 --responders bo "${variant[@]}"
 for distance in 12 15; do
   run "test2_at_${distance}m" --speed 30 --reps 10 --responders bo,random,brake,swerve --manual-distance "$distance"
 done
+fi
 
 wall() { sed -n 's/.*"wall_s": \([0-9.]*\).*/\1/p' "$work/$1.json" | head -1; }
 {
@@ -51,10 +54,10 @@ wall() { sed -n 's/.*"wall_s": \([0-9.]*\).*/\1/p' "$work/$1.json" | head -1; }
   echo
   echo "![Figure 3, Test 1](images/figure3_test1.png)"
   echo
-  echo "Scenario 1 from above, replication 0 of each responder (blue: the autopilot drives; orange: the"
-  echo "responder; a ring: the collision):"
+  echo "Scenario 1 from above, replications 0 and 1 of each responder (blue: the autopilot drives;"
+  echo "orange: the responder; a ring: the collision):"
   echo
-  for r in ${responders//,/ }; do echo "![$r](images/topdown_s1_${r}_r0.png)"; done
+  for r in ${responders//,/ }; do echo "![$r, replication 0](images/topdown_s1_${r}_r0.png) ![$r, replication 1](images/topdown_s1_${r}_r1.png)"; echo; done
   echo
   echo "### The best variant of the method's free choices ($variant_text), bo only"
   echo
