@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <memory>
 #include <vector>
 
@@ -229,4 +230,54 @@ TEST_CASE("ecu over CAN: a whole episode (plant + node, GP-UCB responses) alloca
   std::size_t responding = 0;
   for (const auto& out : rig.outputs) responding += out.response_step > 0 ? 1 : 0;
   CHECK(responding >= 30);  // the GP-UCB responder ran inside the counted scope
+}
+
+namespace {
+
+// e_t that climbs for 20 ticks every 200, so the detector keeps firing and the responder runs.
+class RisingEveryFewSeconds final : public executive::ObservationModel {
+ public:
+  base::Result<double> reconstruction_error(const hal::Image& frame) noexcept override {
+    const std::uint32_t phase = frame.sequence % 200;
+    return phase < 180 ? 100.0 : 100.0 + 40.0 * (phase - 179);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("ecu node: 10,000 ticks over the bus with GP-UCB responses allocate nothing", "[ecu][alloc]") {
+  // The node's own path (camera port, CAN drain and checks, supervisor, GP-UCB, actuator frame)
+  // without the renderer: a feeder stands in for the vehicle.
+  RisingEveryFewSeconds model;
+  auto responder = bo::make_responder("bo", 1);
+  drivers::SimulatedClock clock;
+  drivers::LoopbackCanBus bus(clock);
+  drivers::FrameMailbox camera;
+  ecu::Ecu node(model, *responder, camera, bus.node_a(), clock);
+  executive::SupervisorConfig config;
+  config.detector.ule = 300.0;
+  config.recovery_ticks = 1;
+  REQUIRE(node.configure(config) == base::Status::ok);
+  auto frame = std::make_unique<hal::Image>();
+  codec::AliveCounter counter;
+  codec::PolicyCommand policy;
+  policy.action = {0.6, 0.5};
+  hal::CanFrame received;
+  std::uint64_t responding = 0, actuator_frames = 0;
+  const auto one_tick = [&](std::uint32_t k) {
+    frame->sequence = k;
+    frame->timestamp = clock.now();
+    camera.publish(*frame);
+    (void)bus.node_b().try_send(codec::encode(policy, counter.next()));
+    responding += node.tick().response_step > 0 ? 1 : 0;
+    while (bus.node_b().try_receive(received) == base::Status::ok) ++actuator_frames;
+    clock.advance(std::chrono::milliseconds(50));
+  };
+  one_tick(0);  // start-up
+  test::AllocationScope scope;
+  for (std::uint32_t k = 1; k <= 10'000; ++k) one_tick(k);
+  CHECK(scope.allocations() == 0);
+  CHECK(actuator_frames == 10'001);
+  CHECK(node.counters().policy_accepted == 10'001);
+  CHECK(responding >= 30 * 40);  // a response in (nearly) every 200-tick cycle
 }
