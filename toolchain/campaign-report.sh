@@ -13,9 +13,10 @@ images=docs/report/images
 report=docs/report/campaign.md
 mkdir -p "$work" "$images"
 responders=bo,random,none,brake,swerve
-# The best variant of the GP-UCB responder's free choices (a sweep at 5 replications, findings.md).
-variant=(--first-action policy --length-scale 0.3 --smoothing-window 5)
-variant_text="first action = the policy's, length-scale 0.3, 5-tick smoothing"
+# The best variant of the GP-UCB responder found (findings.md): the penalised rates centred on
+# their mean before the GP sees them; everything else as the paper-faithful default.
+variant=(--centred-targets)
+variant_text="centred targets"
 
 run() {  # run NAME ARGS...: one campaign -> $work/NAME.{json,md,txt}
   local name="$1"
@@ -31,6 +32,7 @@ run test2 --speed 30 --responders "$responders" --figure "$images/figure3_test2.
 run test2_variant --speed 30 --responders bo "${variant[@]}"
 for distance in 12 15; do
   run "test2_at_${distance}m" --speed 30 --reps 10 --responders bo,random,brake,swerve --manual-distance "$distance"
+  run "test2_at_${distance}m_variant" --speed 30 --reps 10 --responders bo --manual-distance "$distance" "${variant[@]}"
 done
 fi
 
@@ -79,6 +81,10 @@ wall() { sed -n 's/.*"wall_s": \([0-9.]*\).*/\1/p' "$work/$1.json" | head -1; }
     echo "## Sensitivity: Test 2 triggered at ${distance} m instead of 9 m (10 replications; not the paper's protocol)"
     echo
     cat "$work/test2_at_${distance}m.md"
+    echo
+    echo "The variant ($variant_text), bo only:"
+    echo
+    cat "$work/test2_at_${distance}m_variant.md"
     echo
   done
   echo "## Regenerate"

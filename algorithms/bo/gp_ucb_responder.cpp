@@ -104,6 +104,12 @@ ResponseStep GpUcbResponder::step(double error, hal::Action policy_action) noexc
   for (std::size_t j = 0; j < rates_.size(); ++j) {
     (void)targets_.try_push_back(rates_[j] + config_.age_penalty(i - rate_steps_[j]));
   }
+  if (config_.centre_targets && !targets_.empty()) {
+    double mean = 0.0;
+    for (const double t : targets_) mean += t;
+    mean /= static_cast<double>(targets_.size());
+    for (double& t : targets_) t -= mean;
+  }
   (void)gp_.set_targets(std::span<const double>(targets_.data(), targets_.size()));
 
   hal::Action action;

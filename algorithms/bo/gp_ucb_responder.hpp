@@ -51,6 +51,12 @@ struct ResponderConfig {
   std::uint64_t seed = 1;
   gp::GpConfig<2> gp = default_response_gp();
   MaximiserConfig maximiser{};
+  // A variant beyond METHOD.md, off by default: the penalised rates are centred on their mean
+  // before the GP sees them (a constant prior mean at the data's mean, BoTorch's Standardize
+  // habit without the scaling). With the zero mean every rate tried looks worse than untried
+  // actions while the error rises, so each step jumps away; centred, untried actions look
+  // average and the best recent action is worth returning to.
+  bool centre_targets = false;
 };
 
 // One line per field, so a bad configuration is reported by name; "" if valid.

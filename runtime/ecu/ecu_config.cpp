@@ -118,6 +118,8 @@ const std::vector<Parameter>& table() {
              +[](EcuConfig& c) -> double& { return c.bo.gp.kernel.length_scales[0]; }),
       number("response.smoothing_window", "ticks", 1, 30, "moving average over e_t before the error-rate",
              +[](EcuConfig& c) -> std::size_t& { return c.bo.smoothing.window; }),
+      flag("response.centre_targets", "GP-UCB variant beyond METHOD.md: penalised rates centred on their mean",
+           +[](EcuConfig& c) -> bool& { return c.bo.centre_targets; }),
       number("failsafe.frame_timeout_ms", "ms", 1, 10'000, "oldest camera frame still fresh",
              +[](EcuConfig& c) -> std::int64_t& { return c.supervisor.frame_timeout_ms; }),
       number("failsafe.policy_timeout_ms", "ms", 1, 10'000, "oldest policy command still fresh",

@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <iostream>
 #include <random>
 #include <vector>
 
@@ -372,6 +373,58 @@ TEST_CASE("responder finds where a bowl-shaped error-rate falls") {
     REQUIRE(first_inside <= 20);
     REQUIRE(inside >= 2);
   }
+}
+
+TEST_CASE("responder, centred targets: the GP holds the penalised rates minus their mean") {
+  // As the test above with the variant on: at step 4 the targets are 2 + q(3), -1 + q(2),
+  // 4 + q(1), each minus the mean of the three.
+  ResponderConfig config;
+  config.smoothing = {Smoothing::none, 1, 0.5};
+  config.centre_targets = true;
+  GpUcbResponder r;
+  REQUIRE(r.configure(config) == Status::ok);
+  const std::vector<double> before{29.0, 30.0};
+  r.begin(before);
+  for (double e : {30.0, 32.0, 31.0, 35.0}) (void)r.step(e, {0.5, 0.5});
+  const AgePenalty q;
+  const double penalised[] = {2.0 + q(3), -1.0 + q(2), 4.0 + q(1)};
+  const double mean = (penalised[0] + penalised[1] + penalised[2]) / 3.0;
+  REQUIRE(r.gp().size() == 3);
+  for (std::size_t j = 0; j < 3; ++j) REQUIRE(r.gp().target(j) == Approx(penalised[j] - mean).margin(1e-12));
+}
+
+TEST_CASE("responder, centred targets: stays where the error falls instead of jumping away") {
+  // The bowl of the test above (falling inside a disc of radius 0.3, rising outside), 40
+  // seeds: steps inside the disc over the response, for the zero mean and the centred variant.
+  // Measured when written: 238 and 365 of 1,200 steps; centred more in 19 seeds. Required: 1.3
+  // times as many, and more in at least 15 seeds.
+  constexpr double kRadius = 0.3;
+  std::size_t inside_zero = 0, inside_centred = 0, seeds_centred_more = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0.1, 0.9);
+    ActionPoint optimum;
+    do optimum = {u(rng), u(rng)};
+    while (distance(optimum, {0.5, 0.5}) < kRadius);
+    auto bowl = [&](const ActionPoint& a, std::size_t) {
+      return distance(a, optimum) * distance(a, optimum) / (kRadius * kRadius) - 1.0;
+    };
+    std::size_t counts[2] = {0, 0};
+    for (int centred = 0; centred < 2; ++centred) {
+      ResponderConfig config;
+      config.centre_targets = centred == 1;
+      GpUcbResponder r;
+      REQUIRE(r.configure(config) == Status::ok);
+      for (const auto& a : closed_loop(r, bowl, 0.05, seed)) counts[centred] += distance(a, optimum) < kRadius ? 1 : 0;
+    }
+    inside_zero += counts[0];
+    inside_centred += counts[1];
+    seeds_centred_more += counts[1] > counts[0] ? 1 : 0;
+  }
+  std::cout << "steps inside the falling disc, 40 seeds x 30 steps: zero mean " << inside_zero << ", centred "
+            << inside_centred << "; centred more in " << seeds_centred_more << " seeds\n";
+  CHECK(static_cast<double>(inside_centred) >= 1.3 * static_cast<double>(inside_zero));
+  CHECK(seeds_centred_more >= 15);
 }
 
 TEST_CASE("responder follows a drifting optimum") {

@@ -76,6 +76,7 @@ int experiment_command(int argc, const char* const* argv) {
       .option("first-action", "KIND", "GP-UCB's data-free first step: neutral, policy or random", "neutral")
       .option("length-scale", "L", "GP-UCB's kernel length-scale in both action components", "0.1")
       .option("smoothing-window", "W", "GP-UCB's moving-average window on e_t before the rate", "3")
+      .flag("centred-targets", "GP-UCB variant beyond METHOD.md: penalised rates centred on their mean")
       .option("manual-distance", "M", "Test 2's trigger distance, centre to centre along the lane, for every\n"
               "scenario (a sensitivity study; default: each scenario file's)")
       .option("json", "OUT", "write the summary and every run as JSON")
@@ -107,6 +108,7 @@ int experiment_command(int argc, const char* const* argv) {
   const double length_scale = args.get_double("length-scale");
   config.bo.gp.kernel.length_scales = {length_scale, length_scale};
   config.bo.smoothing.window = static_cast<std::size_t>(args.get_int("smoothing-window", 1, 30));
+  config.bo.centre_targets = args.given("centred-targets");
   if (const char* problem = bo::validate(config.bo); *problem != '\0')
     throw cli::UsageError(std::string("--first-action/--length-scale/--smoothing-window: ") + problem);
   if (args.given("manual-distance")) {
