@@ -61,7 +61,7 @@ wall() { sed -n 's/.*"wall_s": \([0-9.]*\).*/\1/p' "$work/$1.json" | head -1; }
   echo
   for r in ${responders//,/ }; do echo "![$r, replication 0](images/topdown_s1_${r}_r0.png) ![$r, replication 1](images/topdown_s1_${r}_r1.png)"; echo; done
   echo
-  echo "### The best variant of the method's free choices ($variant_text), bo only"
+  echo "### The best variant ($variant_text, beyond METHOD.md), bo only"
   echo
   cat "$work/test1_variant.md"
   echo
@@ -73,7 +73,7 @@ wall() { sed -n 's/.*"wall_s": \([0-9.]*\).*/\1/p' "$work/$1.json" | head -1; }
   echo
   echo "![Figure 3, Test 2](images/figure3_test2.png)"
   echo
-  echo "### The best variant ($variant_text), bo only"
+  echo "### The best variant ($variant_text, beyond METHOD.md), bo only"
   echo
   cat "$work/test2_variant.md"
   echo
