@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include "runtime/cli/chart.hpp"
 #include "runtime/cli/json_writer.hpp"
@@ -23,6 +24,18 @@ std::vector<double> trigger_distances(const std::vector<RunRecord>& records, con
   for (const auto& r : records)
     if (r.responder == responder && r.triggered) out.push_back(bumper ? r.at_trigger.bumper_gap_m : r.at_trigger.centre_m);
   return out;
+}
+
+// The supervisor's tick, median over runs of each run's mean: {responding, monitoring} in us
+// (the difference is the responder's step).
+std::pair<double, double> tick_us_medians(const std::vector<RunRecord>& records, const std::string& responder) {
+  std::vector<double> response_us, monitor_us;
+  for (const auto& rec : records) {
+    if (rec.responder != responder) continue;
+    if (rec.triggered) response_us.push_back(rec.response_tick_us_mean);
+    monitor_us.push_back(rec.monitor_tick_us_mean);
+  }
+  return {cli::summarize(response_us).median, cli::summarize(monitor_us).median};
 }
 
 }  // namespace
@@ -77,17 +90,10 @@ void print_table(std::ostream& out, const CampaignConfig& config, const Campaign
   for (const auto& r : s.responders) {
     const auto centre = cli::summarize(trigger_distances(records, r, false));
     const auto gap = cli::summarize(trigger_distances(records, r, true));
-    std::vector<double> response_us, monitor_us;
-    for (const auto& rec : records) {
-      if (rec.responder != r) continue;
-      if (rec.triggered) response_us.push_back(rec.response_tick_us_mean);
-      monitor_us.push_back(rec.monitor_tick_us_mean);
-    }
-    const auto us = cli::summarize(response_us);
-    const auto base_us = cli::summarize(monitor_us);
+    const auto [response_us, monitor_us] = tick_us_medians(records, r);
     out << std::fixed << std::setprecision(1) << r << ": triggered " << centre.n << " runs; at trigger centre "
         << centre.median << " m (min " << centre.min << ", max " << centre.max << "), bumper gap " << gap.median
-        << " m; tick " << std::setprecision(0) << us.median << " us responding vs " << base_us.median
+        << " m; tick " << std::setprecision(0) << response_us << " us responding vs " << monitor_us
         << " us monitoring (medians of run means: the difference is the responder's step)\n";
   }
 }
@@ -118,9 +124,11 @@ void write_markdown(std::ostream& out, const CampaignConfig& config, const Campa
     const auto gap = cli::summarize(trigger_distances(records, r, true));
     std::size_t runs = 0;
     for (const auto& rec : records) runs += rec.responder == r ? 1 : 0;
+    const auto [response_us, monitor_us] = tick_us_medians(records, r);
     out << std::setprecision(1) << "- " << r << ": " << centre.n << " of " << runs << " runs triggered (" << trigger
         << "); first trigger median " << centre.median << " m centre to centre (" << gap.median << " m bumper gap), range "
-        << centre.min << "–" << centre.max << " m\n";
+        << centre.min << "–" << centre.max << " m; tick " << std::setprecision(0) << response_us << " µs responding vs " << monitor_us
+        << " µs monitoring (medians of run means)\n";
   }
 }
 
