@@ -4,23 +4,11 @@
 # the file, line, parameter and value; telemetry and transitions are written; runs repeat.
 # usage: test_erm_ecu.sh BIN_DIR SOURCE_DIR   (run from anywhere; paths are resolved here)
 set -u
+source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 bin="$1/erm-ecu"
 cd "$2" || exit 1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-one_line_naming() {  # one_line_naming MESSAGE WORD...: one line, containing every WORD
-  local message="$1"
-  shift
-  [ "$(wc -l <<<"$message")" -eq 1 ] || return 1
-  for word in "$@"; do grep -qF -- "$word" <<<"$message" || return 1; done
-}
-check() {  # check DESCRIPTION COMMAND...: the command must succeed
-  local what="$1"
-  shift
-  if "$@"; then passes=$((passes + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
-}
 json_field() {  # json_field JSON KEY: the value of a top-level key
   python3 -c 'import json,sys; v=json.loads(sys.argv[1])[sys.argv[2]]; print(json.dumps(v) if not isinstance(v, str) else v)' "$1" "$2"
 }
@@ -85,5 +73,4 @@ check "missing model: exit 1, one line naming the file" one_line_naming "$err" n
 err=$("$bin" --speed 25 2>&1 >/dev/null); status=$?
 check "bad speed: exit 2" test "$status" -eq 2
 
-echo "$passes passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish

@@ -4,19 +4,12 @@
 # bad options, datasets, images and models.
 # usage: test_erm_model_vae.sh ERM_MODEL_DIR ERM_SIM_DIR SCENARIO_DIR
 set -u
+source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 model_bin="$1/erm-model"
 sim_bin="$2/erm-sim"
 scenarios="$3"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-
-check() {  # check DESCRIPTION COMMAND...: the command must succeed
-  local what="$1"
-  shift
-  if "$@"; then passes=$((passes + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
-}
 # expect_error CODE PATTERN -- command...: exit status CODE, one line on stderr matching PATTERN.
 expect_error() {
   local code="$1" pattern="$2"
@@ -111,5 +104,4 @@ printf '\x55' | dd of="$work/flipped.bin" bs=1 seek=5000 conv=notrunc 2>/dev/nul
 expect_error 1 'flipped\.bin: .*(CRC|checksum)' -- "$model_bin" train --dataset "$work/flipped.bin" --out "$work/x.safetensors"
 check "no model left by failed runs" test ! -e "$work/x.safetensors"
 
-echo "$passes passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish

@@ -4,23 +4,11 @@
 # and bad input gives one line and a non-zero exit.
 # usage: test_erm_sim.sh BIN_DIR SCENARIO_DIR
 set -u
+source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 bin="$1/erm-sim"
 scenarios="$2"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-one_line_naming() {  # one_line_naming MESSAGE WORD...: one line, containing every WORD
-  local message="$1"
-  shift
-  [ "$(wc -l <<<"$message")" -eq 1 ] || return 1
-  for word in "$@"; do grep -qF -- "$word" <<<"$message" || return 1; done
-}
-check() {  # check DESCRIPTION COMMAND...: the command must succeed
-  local what="$1"
-  shift
-  if "$@"; then passes=$((passes + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
-}
 
 check "contact sheet" "$bin" contact-sheet --scenarios "$scenarios" --out "$work/sheet.png"
 check "contact sheet is a PNG" bash -c "head -c 8 '$work/sheet.png' | od -An -tx1 | grep -q '89 50 4e 47 0d 0a 1a 0a'"
@@ -58,5 +46,4 @@ check "plot" "$bin" plot --file "$scenarios/scenario_6.json" --responder random 
 check "plot is a PNG" bash -c "head -c 8 '$work/plot.png' | od -An -tx1 | grep -q '89 50 4e 47 0d 0a 1a 0a'"
 check "help" "$bin" --help
 
-echo "$passes passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish
