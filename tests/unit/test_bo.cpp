@@ -346,20 +346,32 @@ TEST_CASE("acquisition maximiser: its kernel cache follows the GP from state to 
 // look worse, so it keeps moving. What it must do is find the actions under which the error
 // falls, and keep returning there. The synthetic objective: the error falls only within
 // radius 0.3 of an optimum a*, e_dot(a) = |a - a*|^2 / 0.3^2 - 1, with noise sd 0.05.
+namespace {
+
+// a* for `seed`: uniform in [0.1, 0.9]^2 but outside the disc around the neutral first action.
+ActionPoint bowl_optimum(std::uint64_t seed, double radius) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.1, 0.9);
+  ActionPoint optimum;
+  do optimum = {u(rng), u(rng)};
+  while (distance(optimum, {0.5, 0.5}) < radius);
+  return optimum;
+}
+
+double bowl_rate(const ActionPoint& a, const ActionPoint& optimum, double radius) {
+  return distance(a, optimum) * distance(a, optimum) / (radius * radius) - 1.0;
+}
+
+}  // namespace
+
 TEST_CASE("responder finds where a bowl-shaped error-rate falls") {
   // 40 seeds, a* uniform in [0.1, 0.9]^2 but outside the disc around the neutral first action.
   // Measured when written: first step inside the disc 2..12 (median 7), steps inside 4..9.
   // Required: inside by step 20 and at least 2 steps inside, in every seed.
   constexpr double kRadius = 0.3;
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u(0.1, 0.9);
-    ActionPoint optimum;
-    do optimum = {u(rng), u(rng)};
-    while (distance(optimum, {0.5, 0.5}) < kRadius);
-    auto bowl = [&](const ActionPoint& a, std::size_t) {
-      return distance(a, optimum) * distance(a, optimum) / (kRadius * kRadius) - 1.0;
-    };
+    const ActionPoint optimum = bowl_optimum(seed, kRadius);
+    auto bowl = [&](const ActionPoint& a, std::size_t) { return bowl_rate(a, optimum, kRadius); };
     GpUcbResponder r;
     const auto actions = closed_loop(r, bowl, 0.05, seed);
     std::size_t first_inside = 99, inside = 0;
@@ -401,14 +413,8 @@ TEST_CASE("responder, centred targets: stays where the error falls instead of ju
   constexpr double kRadius = 0.3;
   std::size_t inside_zero = 0, inside_centred = 0, seeds_centred_more = 0;
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u(0.1, 0.9);
-    ActionPoint optimum;
-    do optimum = {u(rng), u(rng)};
-    while (distance(optimum, {0.5, 0.5}) < kRadius);
-    auto bowl = [&](const ActionPoint& a, std::size_t) {
-      return distance(a, optimum) * distance(a, optimum) / (kRadius * kRadius) - 1.0;
-    };
+    const ActionPoint optimum = bowl_optimum(seed, kRadius);
+    auto bowl = [&](const ActionPoint& a, std::size_t) { return bowl_rate(a, optimum, kRadius); };
     std::size_t counts[2] = {0, 0};
     for (int centred = 0; centred < 2; ++centred) {
       ResponderConfig config;
