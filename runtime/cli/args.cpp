@@ -7,6 +7,14 @@
 
 namespace erm::cli {
 
+std::vector<std::string> split_list(const std::string& text, char separator) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, separator);)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
 std::optional<double> parse_double(const std::string& text) {
   double value = 0.0;
   const char* first = text.data();

@@ -56,4 +56,7 @@ class Args {
 // Strict number parsing (whole string, finite): nullopt if `text` is not a number.
 std::optional<double> parse_double(const std::string& text);
 
+// The non-empty items of a `separator`-separated option value ("bo,random,,none" -> 3 items).
+std::vector<std::string> split_list(const std::string& text, char separator = ',');
+
 }  // namespace erm::cli

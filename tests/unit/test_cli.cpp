@@ -73,6 +73,12 @@ TEST_CASE("Args parses options, flags and defaults, and names bad values") {
   REQUIRE_THROWS_WITH(bad.get_double("rho"), "--rho: expected a number, got 'x'");
 }
 
+TEST_CASE("split_list keeps the non-empty items in order") {
+  REQUIRE(split_list("bo,random,,none,") == std::vector<std::string>{"bo", "random", "none"});
+  REQUIRE(split_list("a=1;b=2", ';') == std::vector<std::string>{"a=1", "b=2"});
+  REQUIRE(split_list("").empty());
+}
+
 TEST_CASE("parse_double is strict") {
   REQUIRE(parse_double("1.5").value() == 1.5);
   REQUIRE(parse_double("+2").value() == 2.0);

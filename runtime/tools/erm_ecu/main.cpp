@@ -14,7 +14,6 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <vector>
 
 #include "algorithms/bo/responder_factory.hpp"
@@ -40,14 +39,6 @@ namespace {
 
 executive::FixedRateLoop* g_loop = nullptr;
 extern "C" void on_signal(int) { if (g_loop) g_loop->request_stop(); }
-
-std::vector<std::string> split(const std::string& text, char separator) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, separator);)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
 
 std::string scenario_path(const std::string& text) {
   const bool number = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
@@ -132,7 +123,7 @@ int run(int argc, char** argv) {
   ecu::EcuConfig config;
   if (args.given("config")) ecu::apply_config_file(config, args.get("config"));
   if (args.given("set"))
-    for (const auto& item : split(args.get("set"), ',')) {
+    for (const auto& item : cli::split_list(args.get("set"))) {
       const auto eq = item.find('=');
       if (eq == std::string::npos) throw cli::UsageError("--set: expected NAME=VALUE, got '" + item + "'");
       ecu::set_parameter(config, item.substr(0, eq), item.substr(eq + 1), "--set");

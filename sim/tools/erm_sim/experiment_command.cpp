@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "algorithms/bo/responder_factory.hpp"
 #include "runtime/cli/args.hpp"
@@ -22,14 +21,6 @@
 
 namespace erm::sim_tool {
 namespace {
-
-std::vector<std::string> split_list(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
 
 // Re-runs replications 0 and 1 of the first scenario for each responder, keeping the path, and
 // draws them from above: DIR/topdown_s<ID>_<responder>_r<R>.png.
@@ -92,7 +83,7 @@ int experiment_command(int argc, const char* const* argv) {
   if (config.speed_kmh != 20.0 && config.speed_kmh != 30.0)
     throw cli::UsageError("--speed: must be 20 or 30, got " + args.get("speed"));
   config.replications = static_cast<int>(args.get_int("reps", 0, 100'000));
-  config.responders = split_list(args.get("responders"));
+  config.responders = cli::split_list(args.get("responders"));
   for (const auto& r : config.responders)
     if (r != "swerve" && !bo::make_responder(r, 1))
       throw cli::UsageError("--responders: unknown responder '" + r + "' (bo, random, none, brake, swerve)");
