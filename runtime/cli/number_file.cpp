@@ -61,4 +61,10 @@ std::vector<double> read_numbers(const std::string& path, const std::string& col
   return values;
 }
 
+std::ofstream open_output(const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path + ": cannot write");
+  return out;
+}
+
 }  // namespace erm::cli

@@ -70,6 +70,9 @@ err=$("$bin" --config "$work/missing.conf" 2>&1 >/dev/null)
 check "missing config file: one line naming it" one_line_naming "$err" missing.conf
 err=$("$bin" --set model.path="$work/none.ermq" 2>&1 >/dev/null); status=$?
 check "missing model: exit 1, one line naming the file" one_line_naming "$err" none.ermq
+err=$("$bin" --scenario 1 --ticks 2 --telemetry "$work/no/such/dir/t.csv" 2>&1 >/dev/null); status=$?
+check "unwritable telemetry file: exit 1" test "$status" -eq 1
+check "unwritable telemetry file: one line naming it" one_line_naming "$err" "no/such/dir/t.csv" "cannot write"
 err=$("$bin" --speed 25 2>&1 >/dev/null); status=$?
 check "bad speed: exit 2" test "$status" -eq 2
 

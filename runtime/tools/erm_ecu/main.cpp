@@ -49,12 +49,6 @@ bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
-std::ofstream open_output(const std::string& path) {
-  std::ofstream out(path);
-  if (!out) throw cli::InputError(path + ": cannot write");
-  return out;
-}
-
 // One period of the in-process vehicle and the node: the plant publishes the current state
 // (frame, policy command, trigger), the node ticks, the plant applies its command. The
 // telemetry is drained every tick into a buffer reserved for the whole run.
@@ -183,7 +177,7 @@ int run(int argc, char** argv) {
   for (const auto& r : task.telemetry()) responses += r.response_step == 1 ? 1 : 0;
 
   if (args.given("telemetry")) {
-    auto out = open_output(args.get("telemetry"));
+    auto out = cli::open_output(args.get("telemetry"));
     if (ends_with(args.get("telemetry"), ".json")) {
       cli::JsonWriter json(out);
       executive::write_telemetry_json(json, task.telemetry());
@@ -192,7 +186,7 @@ int run(int argc, char** argv) {
     }
   }
   if (args.given("transitions")) {
-    auto out = open_output(args.get("transitions"));
+    auto out = cli::open_output(args.get("transitions"));
     if (ends_with(args.get("transitions"), ".json")) {
       cli::JsonWriter json(out);
       executive::write_transitions_json(json, node->supervisor().transitions());

@@ -121,13 +121,11 @@ int experiment_command(int argc, const char* const* argv) {
   sim::print_table(std::cout, config, summary, records);
   std::cout << records.size() << " runs in " << wall_s << " s\n";
   if (args.given("json")) {
-    std::ofstream out(args.get("json"));
-    if (!out) throw cli::InputError(args.get("json") + ": cannot write");
+    auto out = cli::open_output(args.get("json"));
     sim::write_json(out, config, summary, records, wall_s);
   }
   if (args.given("markdown")) {
-    std::ofstream out(args.get("markdown"));
-    if (!out) throw cli::InputError(args.get("markdown") + ": cannot write");
+    auto out = cli::open_output(args.get("markdown"));
     sim::write_markdown(out, config, summary, records);
   }
   if (args.given("figure")) sim::draw_response_figure(args.get("figure"), config.scenarios.front().id, config, records);
