@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <utility>
@@ -36,6 +37,47 @@ std::pair<double, double> tick_us_medians(const std::vector<RunRecord>& records,
     monitor_us.push_back(rec.monitor_tick_us_mean);
   }
   return {cli::summarize(response_us).median, cli::summarize(monitor_us).median};
+}
+
+// Where the first trigger came, as bands of the bumper gap: the success rate of a band says
+// what a responder can do from there (from a false alarm far out, success is mostly luck).
+struct GapBand {
+  const char* label;
+  double below_m;
+};
+constexpr GapBand kGapBands[] = {{"< 2 m", 2.0}, {"2–4 m", 4.0}, {"4–8 m", 8.0}, {"8–20 m", 20.0},
+                                 {"≥ 20 m", std::numeric_limits<double>::infinity()}};
+constexpr std::size_t kBandCount = std::size(kGapBands);
+
+// successes / runs per band for `responder`; the last entry: the runs that never triggered.
+std::vector<CellSummary> by_trigger_gap(const std::vector<RunRecord>& records, const std::string& responder) {
+  std::vector<CellSummary> bands(kBandCount + 1);
+  for (const auto& r : records) {
+    if (r.responder != responder) continue;
+    std::size_t band = kBandCount;
+    if (r.triggered) {
+      band = 0;
+      while (r.at_trigger.bumper_gap_m >= kGapBands[band].below_m) ++band;
+    }
+    ++bands[band].runs;
+    bands[band].successes += r.success ? 1 : 0;
+  }
+  return bands;
+}
+
+void write_gap_table(std::ostream& out, const std::vector<std::string>& responders,
+                     const std::vector<RunRecord>& records) {
+  out << "Successes / runs by the bumper gap at the first trigger:\n\n| responder | not triggered |";
+  for (const auto& band : kGapBands) out << " " << band.label << " |";
+  out << "\n|---|---|";
+  for (std::size_t b = 0; b < kBandCount; ++b) out << "---|";
+  out << "\n";
+  for (const auto& r : responders) {
+    const auto bands = by_trigger_gap(records, r);
+    out << "| " << r << " | " << bands[kBandCount].successes << " / " << bands[kBandCount].runs << " |";
+    for (std::size_t b = 0; b < kBandCount; ++b) out << " " << bands[b].successes << " / " << bands[b].runs << " |";
+    out << "\n";
+  }
 }
 
 }  // namespace
@@ -130,6 +172,9 @@ void write_markdown(std::ostream& out, const CampaignConfig& config, const Campa
         << centre.min << "–" << centre.max << " m; tick " << std::setprecision(0) << response_us << " µs responding vs " << monitor_us
         << " µs monitoring (medians of run means)\n";
   }
+  if (config.speed_kmh > 25.0) return;  // a manual trigger comes at one place for every run
+  out << "\n";
+  write_gap_table(out, s.responders, records);
 }
 
 void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSummary& s,
