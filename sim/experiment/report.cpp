@@ -80,6 +80,31 @@ void write_gap_table(std::ostream& out, const std::vector<std::string>& responde
   }
 }
 
+// How the successes ended: the episode's time elapsed, or the car stood still (sim/episode:
+// kStoppedEnd_s), by its closest approach to the obstacle. A standstill ends a run as a success
+// wherever the car stands, also far short of the obstacle after a false alarm.
+void write_success_end_table(std::ostream& out, const std::vector<std::string>& responders,
+                             const std::vector<RunRecord>& records) {
+  out << "How the successes ended (closest approach to the obstacle):\n\n"
+         "| responder | successes | time elapsed | stopped, < 2 m | stopped, 2–10 m | stopped, ≥ 10 m |\n"
+         "|---|---|---|---|---|---|\n";
+  for (const auto& responder : responders) {
+    int successes = 0, elapsed = 0;
+    int stopped[3] = {0, 0, 0};
+    for (const auto& r : records) {
+      if (r.responder != responder || !r.success) continue;
+      ++successes;
+      if (r.end != "stopped") {
+        ++elapsed;
+        continue;
+      }
+      ++stopped[r.min_clearance_m < 2.0 ? 0 : r.min_clearance_m < 10.0 ? 1 : 2];
+    }
+    out << "| " << responder << " | " << successes << " | " << elapsed << " | " << stopped[0] << " | " << stopped[1]
+        << " | " << stopped[2] << " |\n";
+  }
+}
+
 }  // namespace
 
 CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRecord>& records) {
@@ -172,6 +197,8 @@ void write_markdown(std::ostream& out, const CampaignConfig& config, const Campa
         << centre.min << "–" << centre.max << " m; tick " << std::setprecision(0) << response_us << " µs responding vs " << monitor_us
         << " µs monitoring (medians of run means)\n";
   }
+  out << "\n";
+  write_success_end_table(out, s.responders, records);
   if (config.speed_kmh > 25.0) return;  // a manual trigger comes at one place for every run
   out << "\n";
   write_gap_table(out, s.responders, records);

@@ -30,8 +30,8 @@ CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRec
 void print_table(std::ostream& out, const CampaignConfig& config, const CampaignSummary& summary,
                  const std::vector<RunRecord>& records);
 // Table 1 as a Markdown table (success % and Wilson 95 % interval per cell, the averages), then
-// one line per responder on where the first trigger happened, and (detector trigger) a table
-// of successes by the bumper gap at the first trigger.
+// one line per responder on where the first trigger happened, a table of how the successes
+// ended, and (detector trigger) one of successes by the bumper gap at the first trigger.
 void write_markdown(std::ostream& out, const CampaignConfig& config, const CampaignSummary& summary,
                     const std::vector<RunRecord>& records);
 void write_json(std::ostream& out, const CampaignConfig& config, const CampaignSummary& summary,

@@ -41,22 +41,27 @@ TEST_CASE("Wilson 95 % intervals", "[experiment]") {
   CHECK(c.lo == Approx(0.8389).margin(5e-4));
 }
 
-TEST_CASE("report: successes by the bumper gap at the first trigger", "[experiment]") {
+TEST_CASE("report: successes by the bumper gap at the first trigger, and how they ended", "[experiment]") {
   sim::CampaignConfig config;
   config.scenarios = {scenario(1)};
   config.responders = {"bo"};
-  const auto run = [](bool triggered, double gap_m, bool success) {
+  const auto run = [](bool triggered, double gap_m, bool success, const char* end = "collision",
+                       double closest_m = 0.0) {
     sim::RunRecord r;
     r.scenario_id = 1;
     r.responder = "bo";
     r.triggered = triggered;
     r.at_trigger.bumper_gap_m = gap_m;
     r.success = success;
+    r.end = end;
+    r.min_clearance_m = closest_m;
     return r;
   };
-  // One run per band edge case: 1.9 m, exactly 2 m (the 2-4 band), 7.9 m, 25 m, never.
-  const std::vector<sim::RunRecord> records = {run(true, 1.9, false), run(true, 2.0, true), run(true, 7.9, false),
-                                               run(true, 25.0, true), run(false, 0.0, false)};
+  // One run per band edge case: 1.9 m, exactly 2 m (the 2-4 band), 7.9 m, 25 m, never. The two
+  // successes: one stopped 1.5 m short, one stopped 12 m short (after the false alarm far out).
+  const std::vector<sim::RunRecord> records = {run(true, 1.9, false), run(true, 2.0, true, "stopped", 1.5),
+                                               run(true, 7.9, false), run(true, 25.0, true, "stopped", 12.0),
+                                               run(false, 0.0, false)};
   const auto markdown = [&](double speed_kmh) {
     config.speed_kmh = speed_kmh;
     std::ostringstream out;
@@ -66,8 +71,12 @@ TEST_CASE("report: successes by the bumper gap at the first trigger", "[experime
   const std::string test1 = markdown(20.0);
   CHECK(test1.find("| responder | not triggered | < 2 m | 2–4 m | 4–8 m | 8–20 m | ≥ 20 m |") != std::string::npos);
   CHECK(test1.find("| bo | 0 / 1 | 0 / 1 | 1 / 1 | 0 / 1 | 0 / 0 | 1 / 1 |") != std::string::npos);
-  // A manual trigger comes at one place: no table.
-  CHECK(markdown(30.0).find("not triggered") == std::string::npos);
+  // successes, time elapsed, stopped < 2 m, 2-10 m, >= 10 m
+  CHECK(test1.find("| bo | 2 | 0 | 1 | 0 | 1 |") != std::string::npos);
+  // A manual trigger comes at one place: no gap table, but how the successes ended.
+  const std::string test2 = markdown(30.0);
+  CHECK(test2.find("not triggered") == std::string::npos);
+  CHECK(test2.find("| bo | 2 | 0 | 1 | 0 | 1 |") != std::string::npos);
 }
 
 // Scenario 1's manual trigger is 9 m centre to centre, a bumper gap of about 4.1 m. Full brake
