@@ -13,15 +13,19 @@
 #   6. the figures with those thresholds, and the int8 model's agreement along the same runs
 #      -> docs/images/vae_error_vs_distance.png, docs/images/vae_reconstructions.png,
 #      runtime/models/vae.profile.json.
-# With SKIP_TRAIN=1 steps 1-2 are skipped (re-derive everything from the committed model).
-# usage: toolchain/ship-model.sh BIN_DIR [EPOCHS]      (work files in build/ship-model/)
+# With SKIP_TRAIN=1 steps 1-2 are skipped (re-derive everything from the model in MODELS_DIR).
+# A candidate model is derived the same way without touching the shipped one: put its
+# vae.safetensors in a directory of its own and run with MODELS_DIR (and FIGURES_DIR) there.
+# usage: [SKIP_TRAIN=1] [MODELS_DIR=runtime/models] [FIGURES_DIR=docs/images] [WORK_DIR=build/ship-model]
+#        toolchain/ship-model.sh BIN_DIR [EPOCHS]
 # Takes about EPOCHS x 2.5 min on the 2-core machine, plus a minute for the dataset.
 set -euo pipefail
 bin="$1"
 epochs="${2:-12}"
-work=build/ship-model
-models=runtime/models
-mkdir -p "$work" "$models" docs/images
+work="${WORK_DIR:-build/ship-model}"
+models="${MODELS_DIR:-runtime/models}"
+figures="${FIGURES_DIR:-docs/images}"
+mkdir -p "$work" "$models" "$figures"
 
 dataset="$work/nominal_72k_seed1.ermds"
 if [ ! -s "$dataset" ]; then
@@ -69,8 +73,8 @@ echo "== 5. int8 model"
 echo "== 6. figures with the thresholds; int8 agreement"
 "$bin/erm-sim" error-profile --model "$models/vae.safetensors" --runs 5 --out-dir "$work/profile" \
   --thresholds "$models/vae.thresholds.json" --int8 "$models/vae.ermq" --json | tee "$work/profile.json"
-cp "$work/profile/error_vs_distance.png" docs/images/vae_error_vs_distance.png
-cp "$work/profile/reconstructions.png" docs/images/vae_reconstructions.png
+cp "$work/profile/error_vs_distance.png" "$figures/vae_error_vs_distance.png"
+cp "$work/profile/reconstructions.png" "$figures/vae_reconstructions.png"
 cp "$work/profile.json" "$models/vae.profile.json"
 echo "shipped: $models/vae.safetensors, vae.card.json, vae.thresholds.json, vae.ermq, vae.quantize.json,"
-echo "         vae.profile.json; figures in docs/images/"
+echo "         vae.profile.json; figures in $figures/"
