@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The full campaign and its report: the paper's two tests at the paper's replication counts
 # (Table D2) with every responder, the best variant of the method's free choices beside the
-# paper-faithful setting, and a sensitivity study of Test 2's trigger distance; then
+# paper-faithful setting, and sensitivity studies of Test 2's trigger distance and of the
+# standstill rule (a stop ends a run only near the obstacle); then
 # docs/report/campaign.md (the findings in docs/report/findings.md, then every table, the
 # figures and the commands) with its figures in docs/report/images/.
-# usage: toolchain/campaign-report.sh BIN_DIR      (about 6 min on the 2-core machine)
+# usage: toolchain/campaign-report.sh BIN_DIR      (about 10 min on the 2-core machine)
 # With REPORT_ONLY=1 the campaigns are not re-run: the report is assembled from build/report/.
 set -euo pipefail
 bin="$1"
@@ -30,6 +31,8 @@ run test1 --speed 20 --responders "$responders" --figure "$images/figure3_test1.
 run test1_variant --speed 20 --responders bo "${variant[@]}"
 run test2 --speed 30 --responders "$responders" --figure "$images/figure3_test2.png"
 run test2_variant --speed 30 --responders bo "${variant[@]}"
+run test1_standstill_5m --speed 20 --responders "$responders" --standstill-end 5
+run test1_standstill_5m_variant --speed 20 --responders bo --standstill-end 5 "${variant[@]}"
 for distance in 12 15; do
   run "test2_at_${distance}m" --speed 30 --reps 10 --responders bo,random,brake,swerve --manual-distance "$distance"
   run "test2_at_${distance}m_variant" --speed 30 --reps 10 --responders bo --manual-distance "$distance" "${variant[@]}"
@@ -64,6 +67,17 @@ wall() { sed -n 's/.*"wall_s": \([0-9.]*\).*/\1/p' "$work/$1.json" | head -1; }
   echo "### The best variant ($variant_text, beyond METHOD.md), bo only"
   echo
   cat "$work/test1_variant.md"
+  echo
+  echo "### Sensitivity: a standstill ends a run only within 5 m of the obstacle (not the default rule)"
+  echo
+  echo "Elsewhere the run goes on: the autopilot drives again after the response and the detector"
+  echo "re-arms. Paper's replications."
+  echo
+  cat "$work/test1_standstill_5m.md"
+  echo
+  echo "The variant ($variant_text), bo only:"
+  echo
+  cat "$work/test1_standstill_5m_variant.md"
   echo
   echo "## Test 2: 30 km/h, triggered manually at each scenario's distance (9 m centre to centre)"
   echo

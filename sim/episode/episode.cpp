@@ -199,7 +199,7 @@ StepResult Episode::step(const hal::Action& action, Driver driver) {
 
   stopped_ticks_ = state_.speed_mps < kStoppedSpeed_mps ? stopped_ticks_ + 1 : 0;
   if (!done()) {
-    if (stopped_ticks_ * kControlPeriod_s >= kStoppedEnd_s - 1e-9) {
+    if (stopped_ticks_ * kControlPeriod_s >= kStoppedEnd_s - 1e-9 && clearance_m <= standstill_end_clearance_m_) {
       outcome_.end = EndReason::stopped;
     } else if (time_s() >= duration_s_ - 1e-9) {
       outcome_.end = EndReason::elapsed;

@@ -17,7 +17,9 @@
 //   from the centreline).
 // - off road (not terminal): a footprint corner beyond the sidewalk's outer edge (5.8 m).
 // The run ends with a collision, when the episode length has elapsed, or when the car has stood
-// still for kStoppedEnd_s. Success = no collision (either of the other two ends).
+// still for kStoppedEnd_s (by default anywhere; set_standstill_end_clearance limits that to
+// stops near the obstacle, a sensitivity study of the rule). Success = no collision (either of
+// the other two ends).
 
 #include <cstdint>
 #include <limits>
@@ -117,6 +119,9 @@ class Episode {
   StepResult step(const hal::Action& action, Driver driver = Driver::policy);
   // Records the obstacle distance now as the "at trigger" distance (the first call counts).
   void mark_trigger() noexcept;
+  // A standstill ends the run only while the footprint's clearance to the obstacle is at most
+  // `clearance_m` (infinity, the default: wherever the car stands). Elsewhere the run goes on.
+  void set_standstill_end_clearance(double clearance_m) noexcept { standstill_end_clearance_m_ = clearance_m; }
 
   bool done() const noexcept { return outcome_.end != EndReason::running; }
   const Outcome& outcome() const noexcept { return outcome_; }
@@ -155,6 +160,7 @@ class Episode {
   double duration_s_ = 0.0;
   std::uint32_t tick_ = 0;
   std::uint32_t stopped_ticks_ = 0;
+  double standstill_end_clearance_m_ = std::numeric_limits<double>::infinity();
   EpisodeSetup setup_;
   std::vector<ObstacleBody> obstacle_;
   Pose2 obstacle_pose_;

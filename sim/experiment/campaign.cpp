@@ -32,6 +32,7 @@ RunSpec run_spec(const CampaignConfig& config, const Scenario& scenario, const s
   spec.responder = responder;
   spec.bo = config.bo;
   spec.manual_trigger_distance_m = config.manual_trigger_distance_m;
+  spec.standstill_end_clearance_m = config.standstill_end_clearance_m;
   return spec;
 }
 

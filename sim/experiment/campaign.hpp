@@ -3,6 +3,7 @@
 // threads (one VAE per thread), and what the paper's Table 1 reports about them.
 
 #include <functional>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@ struct CampaignConfig {
   std::map<char, double> ule;           // per location (Test 1)
   bo::ResponderConfig bo{};             // the GP-UCB responder's free choices
   double manual_trigger_distance_m = -1.0;  // Test 2; negative: each scenario file's
+  double standstill_end_clearance_m = std::numeric_limits<double>::infinity();  // RunSpec's
 };
 
 // Runs in a fixed order (scenario, responder, replication) whatever the thread count; `progress`

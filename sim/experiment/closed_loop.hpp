@@ -15,6 +15,7 @@
 // start-up failsafe on the first healthy tick (recovery_ticks = 1): the run starts monitoring.
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -44,6 +45,9 @@ struct RunSpec {
   // Test 2's trigger, along the lane, centre to centre; negative: the scenario file's. Another
   // distance is a sensitivity study, not the paper's protocol.
   double manual_trigger_distance_m = -1.0;
+  // A standstill ends the run only within this clearance of the obstacle (Episode); infinity,
+  // the default: anywhere. A finite value is a sensitivity study of that rule.
+  double standstill_end_clearance_m = std::numeric_limits<double>::infinity();
   bool keep_path = false;  // copy the episode's time series into RunRecord::path (for plots)
 };
 

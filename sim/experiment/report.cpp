@@ -81,27 +81,28 @@ void write_gap_table(std::ostream& out, const std::vector<std::string>& responde
 }
 
 // How the successes ended: the episode's time elapsed, or the car stood still (sim/episode:
-// kStoppedEnd_s), by its closest approach to the obstacle. A standstill ends a run as a success
-// wherever the car stands, also far short of the obstacle after a false alarm.
+// kStoppedEnd_s), each by the car's closest approach to the obstacle. A success that never came
+// within 10 m did not meet the obstacle: the car was held up far short, typically braking on
+// false alarms, until a standstill or the episode's end.
 void write_success_end_table(std::ostream& out, const std::vector<std::string>& responders,
                              const std::vector<RunRecord>& records) {
-  out << "How the successes ended (closest approach to the obstacle):\n\n"
-         "| responder | successes | time elapsed | stopped, < 2 m | stopped, 2–10 m | stopped, ≥ 10 m |\n"
-         "|---|---|---|---|---|---|\n";
+  constexpr double kBands_m[] = {2.0, 10.0};
+  out << "How the successes ended, by the closest approach to the obstacle:\n\n"
+         "| responder | successes | time elapsed, < 2 m | 2–10 m | ≥ 10 m | stopped, < 2 m | 2–10 m | ≥ 10 m |\n"
+         "|---|---|---|---|---|---|---|---|\n";
   for (const auto& responder : responders) {
-    int successes = 0, elapsed = 0;
-    int stopped[3] = {0, 0, 0};
+    int successes = 0;
+    int cells[2][3] = {};  // [elapsed, stopped][< 2, 2-10, >= 10 m]
     for (const auto& r : records) {
       if (r.responder != responder || !r.success) continue;
       ++successes;
-      if (r.end != "stopped") {
-        ++elapsed;
-        continue;
-      }
-      ++stopped[r.min_clearance_m < 2.0 ? 0 : r.min_clearance_m < 10.0 ? 1 : 2];
+      const int band = r.min_clearance_m < kBands_m[0] ? 0 : r.min_clearance_m < kBands_m[1] ? 1 : 2;
+      ++cells[r.end == "stopped" ? 1 : 0][band];
     }
-    out << "| " << responder << " | " << successes << " | " << elapsed << " | " << stopped[0] << " | " << stopped[1]
-        << " | " << stopped[2] << " |\n";
+    out << "| " << responder << " | " << successes;
+    for (const auto& end : cells)
+      for (int n : end) out << " | " << n;
+    out << " |\n";
   }
 }
 
@@ -210,7 +211,10 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
   json.begin_object().field("format", "erm-campaign/1").field("speed_kmh", config.speed_kmh)
       .field("trigger", config.speed_kmh > 25.0 ? "manual" : "detector").field("seed", config.seed)
       .field("model", config.model_path).field("wall_s", wall_s)
-      .field("manual_trigger_distance_m", config.manual_trigger_distance_m);
+      .field("manual_trigger_distance_m", config.manual_trigger_distance_m)
+      // -1: a standstill ends a run wherever the car stands (the default rule)
+      .field("standstill_end_clearance_m",
+             std::isfinite(config.standstill_end_clearance_m) ? config.standstill_end_clearance_m : -1.0);
   json.key("summary").begin_object();
   for (std::size_t j = 0; j < s.responders.size(); ++j) {
     const auto centre = cli::summarize(trigger_distances(records, s.responders[j], false));

@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -136,6 +137,36 @@ TEST_CASE("full brake at the manual trigger distance from 20 km/h stops as the p
     std::cout << "scenario " << scenario.id << ": gap at trigger " << gap_at_trigger_m
               << " m, stopping " << stopping_m << " m, final gap " << run.outcome.min_clearance_m << " m\n";
   }
+}
+
+// The standstill rule's reach (Episode::set_standstill_end_clearance): by default a stop ends
+// the run wherever the car stands; limited to 5 m, a stop far short of the obstacle does not.
+TEST_CASE("a standstill ends the run anywhere by default, only near the obstacle when limited") {
+  const Scenario& scenario = suite().front();
+  const auto drive_with_limit = [&](double limit_m, const Controller& controller) {
+    Episode episode(town(), make_setup(scenario, draw(scenario, 3, 0)));
+    episode.set_standstill_end_clearance(limit_m);
+    Autopilot autopilot(episode.road(), episode.model().params(), episode.lane(), episode.target_speed_mps());
+    while (!episode.done()) {
+      const Command command = controller(episode, autopilot);
+      episode.step(command.action, command.driver);
+    }
+    return episode.outcome();
+  };
+  const Controller brake_from_start = [](const Episode&, Autopilot&) {
+    return Command{hal::kSafeAction, Driver::responder};
+  };
+  const Outcome anywhere = drive_with_limit(std::numeric_limits<double>::infinity(), brake_from_start);
+  REQUIRE(anywhere.end == EndReason::stopped);
+  REQUIRE(anywhere.min_clearance_m > 10.0);
+  const Outcome far_short = drive_with_limit(5.0, brake_from_start);
+  CHECK(far_short.end == EndReason::elapsed);  // it stood still until the episode's end
+  CHECK(far_short.min_clearance_m == Approx(anywhere.min_clearance_m));
+  CHECK(far_short.ticks > anywhere.ticks);
+  // Full brake held from the manual trigger stops about 1 m short (the test above): within 5 m.
+  const Outcome near = drive_with_limit(5.0, at_trigger(hal::kSafeAction, scenario.manual_trigger_distance_m));
+  CHECK(near.end == EndReason::stopped);
+  CHECK(near.min_clearance_m < 5.0);
 }
 
 TEST_CASE("a swerve into the adjacent lane at the trigger avoids a small obstacle") {

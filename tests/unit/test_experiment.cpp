@@ -58,9 +58,10 @@ TEST_CASE("report: successes by the bumper gap at the first trigger, and how the
     return r;
   };
   // One run per band edge case: 1.9 m, exactly 2 m (the 2-4 band), 7.9 m, 25 m, never. The two
-  // successes: one stopped 1.5 m short, one stopped 12 m short (after the false alarm far out).
+  // successes: one stopped 1.5 m short, one held up far short (after the false alarm far out)
+  // until the episode's time elapsed, 30 m from the obstacle at its closest.
   const std::vector<sim::RunRecord> records = {run(true, 1.9, false), run(true, 2.0, true, "stopped", 1.5),
-                                               run(true, 7.9, false), run(true, 25.0, true, "stopped", 12.0),
+                                               run(true, 7.9, false), run(true, 25.0, true, "elapsed", 30.0),
                                                run(false, 0.0, false)};
   const auto markdown = [&](double speed_kmh) {
     config.speed_kmh = speed_kmh;
@@ -71,12 +72,12 @@ TEST_CASE("report: successes by the bumper gap at the first trigger, and how the
   const std::string test1 = markdown(20.0);
   CHECK(test1.find("| responder | not triggered | < 2 m | 2–4 m | 4–8 m | 8–20 m | ≥ 20 m |") != std::string::npos);
   CHECK(test1.find("| bo | 0 / 1 | 0 / 1 | 1 / 1 | 0 / 1 | 0 / 0 | 1 / 1 |") != std::string::npos);
-  // successes, time elapsed, stopped < 2 m, 2-10 m, >= 10 m
-  CHECK(test1.find("| bo | 2 | 0 | 1 | 0 | 1 |") != std::string::npos);
+  // successes; time elapsed < 2, 2-10, >= 10 m; stopped < 2, 2-10, >= 10 m
+  CHECK(test1.find("| bo | 2 | 0 | 0 | 1 | 1 | 0 | 0 |") != std::string::npos);
   // A manual trigger comes at one place: no gap table, but how the successes ended.
   const std::string test2 = markdown(30.0);
   CHECK(test2.find("not triggered") == std::string::npos);
-  CHECK(test2.find("| bo | 2 | 0 | 1 | 0 | 1 |") != std::string::npos);
+  CHECK(test2.find("| bo | 2 | 0 | 0 | 1 | 1 | 0 | 0 |") != std::string::npos);
 }
 
 // Scenario 1's manual trigger is 9 m centre to centre, a bumper gap of about 4.1 m. Full brake

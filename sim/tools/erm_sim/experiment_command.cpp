@@ -70,6 +70,8 @@ int experiment_command(int argc, const char* const* argv) {
       .flag("centred-targets", "GP-UCB variant beyond METHOD.md: penalised rates centred on their mean")
       .option("manual-distance", "M", "Test 2's trigger distance, centre to centre along the lane, for every\n"
               "scenario (a sensitivity study; default: each scenario file's)")
+      .option("standstill-end", "M", "a standstill ends a run only within M m of the obstacle (closest\n"
+              "footprint clearance), elsewhere the run goes on (a sensitivity study; default: anywhere)")
       .option("json", "OUT", "write the summary and every run as JSON")
       .option("markdown", "OUT", "write Table 1 and the trigger distances as Markdown")
       .option("figure", "PNG", "write the Figure 3 analogue (scenario 1) here")
@@ -106,6 +108,11 @@ int experiment_command(int argc, const char* const* argv) {
     config.manual_trigger_distance_m = args.get_double("manual-distance");
     if (config.speed_kmh != 30.0 || !(config.manual_trigger_distance_m > 0.0 && config.manual_trigger_distance_m <= 60.0))
       throw cli::UsageError("--manual-distance: needs --speed 30 and a distance in (0, 60] m, got " + args.get("manual-distance"));
+  }
+  if (args.given("standstill-end")) {
+    config.standstill_end_clearance_m = args.get_double("standstill-end");
+    if (!(config.standstill_end_clearance_m >= 0.0 && config.standstill_end_clearance_m <= 100.0))
+      throw cli::UsageError("--standstill-end: must be in [0, 100] m, got " + args.get("standstill-end"));
   }
   if (config.speed_kmh == 20.0) config.ule = sim::read_thresholds(args.get("thresholds"), args.get("ule-key"));
 
