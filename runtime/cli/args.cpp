@@ -124,9 +124,13 @@ std::string Args::usage() const {
   for (const auto& name : order_) {
     const Spec& s = specs_.at(name);
     std::string left = "  --" + name + (s.metavar.empty() ? "" : " " + s.metavar);
-    if (left.size() < 28) left.resize(28, ' ');
-    else left += "\n" + std::string(28, ' ');
-    out << left << s.help;
+    constexpr std::size_t kHelpColumn = 28;
+    if (left.size() < kHelpColumn) left.resize(kHelpColumn, ' ');
+    else left += "\n" + std::string(kHelpColumn, ' ');
+    std::string help = s.help;  // a multi-line help continues in the help column
+    for (auto at = help.find('\n'); at != std::string::npos; at = help.find('\n', at + 1 + kHelpColumn))
+      help.insert(at + 1, kHelpColumn, ' ');
+    out << left << help;
     if (s.required) out << " (required)";
     if (s.fallback) out << " (default " << *s.fallback << ")";
     out << "\n";

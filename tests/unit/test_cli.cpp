@@ -73,6 +73,15 @@ TEST_CASE("Args parses options, flags and defaults, and names bad values") {
   REQUIRE_THROWS_WITH(bad.get_double("rho"), "--rho: expected a number, got 'x'");
 }
 
+TEST_CASE("Args' usage lines up every line of an option's help in one column") {
+  Args args("tool", "summary");
+  args.option("distance", "M", "first line\nsecond line", "9").flag("a-very-long-flag-name-here", "one\ntwo");
+  const std::string usage = args.usage();
+  const std::string column(28, ' ');
+  CHECK(usage.find("  --distance M              first line\n" + column + "second line (default 9)\n") != std::string::npos);
+  CHECK(usage.find("  --a-very-long-flag-name-here\n" + column + "one\n" + column + "two\n") != std::string::npos);
+}
+
 TEST_CASE("split_list keeps the non-empty items in order") {
   REQUIRE(split_list("bo,random,,none,") == std::vector<std::string>{"bo", "random", "none"});
   REQUIRE(split_list("a=1;b=2", ';') == std::vector<std::string>{"a=1", "b=2"});

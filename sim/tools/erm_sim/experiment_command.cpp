@@ -70,10 +70,11 @@ int experiment_command(int argc, const char* const* argv) {
       .flag("centred-targets", "GP-UCB variant beyond METHOD.md: penalised rates centred on their mean")
       .option("manual-distance", "M", "Test 2's trigger distance, centre to centre along the lane, for every\n"
               "scenario (a sensitivity study; default: each scenario file's)")
-      .option("standstill-end", "M", "a standstill ends a run only within M m of the obstacle (closest\n"
-              "footprint clearance), elsewhere the run goes on (a sensitivity study; default: anywhere)")
+      .option("standstill-end", "M", "a standstill ends a run only within M m of the obstacle (the\n"
+              "footprint's clearance where it stands); elsewhere the run goes\n"
+              "on (a sensitivity study; default: anywhere)")
       .option("json", "OUT", "write the summary and every run as JSON")
-      .option("markdown", "OUT", "write Table 1 and the trigger distances as Markdown")
+      .option("markdown", "OUT", "write Table 1, the trigger distances and how the successes came as Markdown")
       .option("figure", "PNG", "write the Figure 3 analogue (scenario 1) here")
       .option("plots", "DIR", "top-down plots of replications 0 and 1 of the first scenario per responder");
   if (!args.parse(argc, argv, 2)) return 0;
