@@ -2,7 +2,8 @@
 # The full campaign and its report: the paper's two tests at the paper's replication counts
 # (Table D2) with every responder, the best variant of the method's free choices beside the
 # paper-faithful setting, and sensitivity studies of Test 2's trigger distance and of the
-# standstill rule (a stop ends a run only near the obstacle); then
+# standstill rule (a stop ends a run only near the obstacle) and of the scenarios' lighting
+# (one fixed light, ULe recalibrated under it); then
 # docs/report/campaign.md (the findings in docs/report/findings.md, then every table, the
 # figures and the commands) with its figures in docs/report/images/.
 # usage: toolchain/campaign-report.sh BIN_DIR      (about 10 min on the 2-core machine)
@@ -33,12 +34,24 @@ run test2 --speed 30 --responders "$responders" --figure "$images/figure3_test2.
 run test2_variant --speed 30 --responders bo "${variant[@]}"
 run test1_standstill_5m --speed 20 --responders "$responders" --standstill-end 5
 run test1_standstill_5m_variant --speed 20 --responders bo --standstill-end 5 "${variant[@]}"
+# Lighting: the same nine scenarios under one fixed light, with ULe calibrated under it the
+# way ship-model.sh calibrates the shipped thresholds.
+toolchain/fixed-lighting-suite.sh "$work/fixed_lighting"
+"$bin/erm-sim" error-profile --model runtime/models/vae.safetensors --scenarios "$work/fixed_lighting" --runs 5 \
+  --out-dir "$work/fixed_lighting_profile"
+cp "$work/fixed_lighting_profile/error_vs_distance.png" "$images/fixed_lighting_error_vs_distance.png"
+toolchain/calibrate-thresholds.sh "$bin" "$work/fixed_lighting_profile" "$work/fixed_lighting_thresholds.json"
+run test1_fixed_lighting --speed 20 --responders "$responders" --suite "$work/fixed_lighting" \
+  --thresholds "$work/fixed_lighting_thresholds.json"
+run test1_fixed_lighting_variant --speed 20 --responders bo --suite "$work/fixed_lighting" \
+  --thresholds "$work/fixed_lighting_thresholds.json" "${variant[@]}"
 for distance in 12 15; do
   run "test2_at_${distance}m" --speed 30 --reps 10 --responders bo,random,brake,swerve --manual-distance "$distance"
   run "test2_at_${distance}m_variant" --speed 30 --reps 10 --responders bo --manual-distance "$distance" "${variant[@]}"
 done
 fi
 
+ule() { sed -n 's/.*"'"$2"'": {"ule": \([0-9.]*\).*/\1/p' "$1" | awk '{ printf "%.0f", $1 }'; }
 wall() { sed -n 's/.*"wall_s": \([0-9.]*\).*/\1/p' "$work/$1.json" | head -1; }
 {
   echo "# Campaign report: the paper's Table 1 in our simulator"
@@ -78,6 +91,27 @@ wall() { sed -n 's/.*"wall_s": \([0-9.]*\).*/\1/p' "$work/$1.json" | head -1; }
   echo "The variant ($variant_text), bo only:"
   echo
   cat "$work/test1_standstill_5m_variant.md"
+  echo
+  echo "### Sensitivity: one fixed light (not the paper's protocol)"
+  echo
+  echo "The nine scenarios with the sun at 45° elevation and 30° azimuth, brightness 1, haze 0.1 in"
+  echo "every run (\`toolchain/fixed-lighting-suite.sh\`) instead of drawn per run; the same model,"
+  echo "ULe calibrated under that light like the shipped thresholds (Burr III, ρ = 0.995, 5 runs per"
+  echo "scenario). ULe per location, shipped (drawn lighting) → fixed light:"
+  echo
+  echo "| location | shipped ULe | fixed-light ULe |"
+  echo "|---|---|---|"
+  for location in A B C D E; do
+    echo "| $location | $(ule runtime/models/vae.thresholds.json "$location") | $(ule "$work/fixed_lighting_thresholds.json" "$location") |"
+  done
+  echo
+  echo "![e_t against distance under the fixed light](images/fixed_lighting_error_vs_distance.png)"
+  echo
+  cat "$work/test1_fixed_lighting.md"
+  echo
+  echo "The variant ($variant_text), bo only:"
+  echo
+  cat "$work/test1_fixed_lighting_variant.md"
   echo
   echo "## Test 2: 30 km/h, triggered manually at each scenario's distance (9 m centre to centre)"
   echo

@@ -39,33 +39,10 @@ if [ "${SKIP_TRAIN:-0}" != 1 ]; then
     --checkpoint "$work/vae.ckpt.safetensors" --revision "$(git rev-parse HEAD 2>/dev/null || echo unknown)"
 fi
 
-calibrate_all() {
-  echo "== 4. ULe per location (Burr III, rho = 0.995)"
-  local out="$models/vae.thresholds.json" first=1
-  {
-    printf '{\n  "format": "erm-thresholds/1",\n  "model": "vae.safetensors",\n'
-    printf '  "distribution": "burr3",\n  "rho": 0.995,\n'
-    printf '  "source": "nominal e_t along the scenarios'"'"' approaches without their obstacles (erm-sim error-profile)",\n'
-    printf '  "locations": {'
-    for file in "$work"/profile/nominal_errors_*.txt; do
-      local location json ule n detector
-      location=$(basename "$file" .txt | sed 's/nominal_errors_//')
-      json=$("$bin/erm-model" calibrate --errors "$file" --dist burr3 --rho 0.995 --json)
-      ule=$(sed -n 's/.*"ule": \([0-9.e+-]*\).*/\1/p' <<<"$json")
-      n=$(sed -n 's/.*"n": \([0-9]*\).*/\1/p' <<<"$json")
-      [ "$first" -eq 1 ] || printf ','
-      first=0
-      detector=$(awk -v l="$location" '$1 == l { printf "%.6f", 1.05 * $2 }' "$work/profile/detector_statistic_max.txt")
-      printf '\n    "%s": {"ule": %s, "n": %s, "ule_detector": %s}' "$location" "$ule" "$n" "$detector"
-    done
-    printf '\n  }\n}\n'
-  } >"$out"
-  cat "$out"
-}
-
 echo "== 3. error profiles of the nine scenarios"
 "$bin/erm-sim" error-profile --model "$models/vae.safetensors" --runs 5 --out-dir "$work/profile"
-calibrate_all
+echo "== 4. ULe per location (Burr III, rho = 0.995)"
+"$(dirname "$0")/calibrate-thresholds.sh" "$bin" "$work/profile" "$models/vae.thresholds.json"
 echo "== 5. int8 model"
 "$bin/erm-model" quantize --model "$models/vae.safetensors" --calib "$dataset" --out "$models/vae.ermq" --percentile 0.99999
 "$bin/erm-model" quantize --model "$models/vae.safetensors" --calib "$dataset" --out "$models/vae.ermq" --percentile 0.99999 --json \
