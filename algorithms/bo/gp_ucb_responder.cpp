@@ -26,6 +26,7 @@ const char* validate(const ResponderConfig& c) noexcept {
   if (validate(c.exploration) != base::Status::ok) return "exploration: parameters must be finite, beta_k >= 0";
   if (gp::validate(c.gp) != base::Status::ok) return "gp: variances and length-scales must be finite and > 0";
   if (validate(c.maximiser) != base::Status::ok) return "maximiser: grid, starts or iterations out of range";
+  if (c.hold_ticks < 1 || c.hold_ticks > c.response_steps) return "hold_ticks must be in [1, response_steps]";
   switch (c.first_action) {
     case FirstAction::policy:
     case FirstAction::neutral:
@@ -71,6 +72,12 @@ hal::Action GpUcbResponder::first_action(hal::Action policy_action) noexcept {
   return hal::kNeutralAction;
 }
 
+// Decisions from one step to a later one: the steps between them in holds, rounded up (a
+// non-finite error cuts a hold short). With hold_ticks = 1, the steps themselves.
+std::size_t GpUcbResponder::decisions_between(std::size_t from_step, std::size_t to_step) const noexcept {
+  return (to_step - from_step + config_.hold_ticks - 1) / config_.hold_ticks;
+}
+
 // The rate that followed the pending action becomes a GP point. Without two errors in the
 // history (a response begun with none) there is no rate yet, and the action is not recorded.
 base::Status GpUcbResponder::record_rate() noexcept {
@@ -97,12 +104,16 @@ ResponseStep GpUcbResponder::step(double error, hal::Action policy_action) noexc
     pending_step_ = i;
     return {hal::kSafeAction, base::Status::not_finite};
   }
+  if (pending_ && i - pending_step_ < config_.hold_ticks) {  // the hold goes on: no decision
+    trace_.evaluations = 0;
+    return {pending_action_, base::Status::ok};
+  }
   if (pending_) (void)record_rate();
 
-  // Every stored rate ages by one step: re-target all of them (the factor is unchanged).
+  // Every stored rate ages by one decision: re-target all of them (the factor is unchanged).
   targets_.clear();
   for (std::size_t j = 0; j < rates_.size(); ++j) {
-    (void)targets_.try_push_back(rates_[j] + config_.age_penalty(i - rate_steps_[j]));
+    (void)targets_.try_push_back(rates_[j] + config_.age_penalty(decisions_between(rate_steps_[j], i)));
   }
   if (config_.centre_targets && !targets_.empty()) {
     double mean = 0.0;
@@ -114,7 +125,7 @@ ResponseStep GpUcbResponder::step(double error, hal::Action policy_action) noexc
 
   hal::Action action;
   trace_.points = gp_.size();
-  trace_.beta = config_.exploration(i - 1);
+  trace_.beta = config_.exploration((i - 1) / config_.hold_ticks);
   if (gp_.empty()) {
     action = first_action(policy_action);
     trace_.acquisition = 0.0;

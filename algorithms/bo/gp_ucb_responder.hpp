@@ -57,6 +57,14 @@ struct ResponderConfig {
   // actions while the error rises, so each step jumps away; centred, untried actions look
   // average and the best recent action is worth returning to.
   bool centre_targets = false;
+  // A variant beyond METHOD.md, 1 (off) by default: each chosen action is applied for
+  // hold_ticks ticks, and the rate credited to it is the one-tick rate at the end of its hold.
+  // One tick is the paper's: the rate of the very next tick. On a plant whose brake and
+  // steering act through lags of a few ticks, that rate mostly shows the earlier actions; at
+  // the end of a hold longer than the lag, it shows the held action's own effect. Ages (the
+  // penalty's tau) and the exploration schedule's t count decisions, so hold_ticks = 1 is the
+  // paper's responder exactly.
+  std::size_t hold_ticks = 1;
 };
 
 // One line per field, so a bad configuration is reported by name; "" if valid.
@@ -91,6 +99,7 @@ class GpUcbResponder final : public Responder {
  private:
   hal::Action first_action(hal::Action policy_action) noexcept;
   base::Status record_rate() noexcept;
+  std::size_t decisions_between(std::size_t from_step, std::size_t to_step) const noexcept;
 
   ResponderConfig config_{};
   ErrorRateFilter filter_;

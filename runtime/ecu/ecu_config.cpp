@@ -120,6 +120,8 @@ const std::vector<Parameter>& table() {
              +[](EcuConfig& c) -> std::size_t& { return c.bo.smoothing.window; }),
       flag("response.centre_targets", "GP-UCB variant beyond METHOD.md: penalised rates centred on their mean",
            +[](EcuConfig& c) -> bool& { return c.bo.centre_targets; }),
+      number("response.hold_ticks", "ticks", 1, 30, "GP-UCB variant beyond METHOD.md: each action held this long (1 = the paper's)",
+             +[](EcuConfig& c) -> std::size_t& { return c.bo.hold_ticks; }),
       number("failsafe.frame_timeout_ms", "ms", 1, 10'000, "oldest camera frame still fresh",
              +[](EcuConfig& c) -> std::int64_t& { return c.supervisor.frame_timeout_ms; }),
       number("failsafe.policy_timeout_ms", "ms", 1, 10'000, "oldest policy command still fresh",

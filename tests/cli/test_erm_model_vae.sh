@@ -87,6 +87,8 @@ expect_error 2 'responders: unknown responder .fly.' -- "$sim_bin" experiment --
 expect_error 2 'speed: must be 20 or 30, got 25' -- "$sim_bin" experiment --suite "$work/one" --speed 25
 expect_error 2 'standstill-end: must be in \[0, 100\] m, got -1' -- "$sim_bin" experiment --suite "$work/one" \
   --model "$work/m.ermq" --thresholds "$work/thresholds.json" --standstill-end -1
+expect_error 2 "hold-ticks: expected an integer in \\[1, 30\\], got '0'" -- "$sim_bin" experiment --suite "$work/one" \
+  --model "$work/m.ermq" --thresholds "$work/thresholds.json" --hold-ticks 0
 check "experiment JSON records the standstill rule (-1: anywhere)" grep -q '"standstill_end_clearance_m": -1' "$work/t1.json"
 cp "$work/m.ermq" "$work/flipped.ermq"
 printf '\x01' | dd of="$work/flipped.ermq" bs=1 seek=100000 conv=notrunc 2>/dev/null

@@ -433,6 +433,81 @@ TEST_CASE("responder, centred targets: stays where the error falls instead of ju
   CHECK(seeds_centred_more >= 15);
 }
 
+TEST_CASE("responder, held actions: each decision is held and credited with the rate at its end") {
+  // hold_ticks 3, smoothing off: decisions at steps 1, 4, 7 and held in between. At step 7
+  // the GP holds (a_1, e_4 - e_3 + q(2)) and (a_4, e_7 - e_6 + q(1)): ages count decisions,
+  // and beta is that of the third decision, t = 2.
+  ResponderConfig config;
+  config.smoothing = {Smoothing::none, 1, 0.5};
+  config.hold_ticks = 3;
+  GpUcbResponder r;
+  REQUIRE(r.configure(config) == Status::ok);
+  const std::vector<double> before{29.0, 30.0};
+  r.begin(before);
+  const double errors[] = {30.0, 33.0, 35.0, 36.0, 36.5, 36.0, 34.5};
+  std::vector<erm::hal::Action> applied;
+  for (double e : errors) applied.push_back(r.step(e, {0.5, 0.5}).action);
+  for (std::size_t i : {1u, 2u, 4u, 5u}) {
+    CAPTURE(i);
+    REQUIRE(applied[i].a1 == applied[i - 1].a1);
+    REQUIRE(applied[i].a2 == applied[i - 1].a2);
+  }
+  REQUIRE(!(applied[3].a1 == applied[0].a1 && applied[3].a2 == applied[0].a2));
+  const AgePenalty q;
+  REQUIRE(r.gp().size() == 2);
+  REQUIRE(r.gp().point(0)[0] == applied[0].a1);
+  REQUIRE(r.gp().point(1)[0] == applied[3].a1);
+  REQUIRE(r.gp().target(0) == Approx(36.0 - 35.0 + q(2)).margin(1e-12));
+  REQUIRE(r.gp().target(1) == Approx(34.5 - 36.0 + q(1)).margin(1e-12));
+  REQUIRE(r.trace().beta == Approx(0.0588));  // t = 2
+  ResponderConfig bad;
+  bad.hold_ticks = 31;
+  REQUIRE(r.configure(bad) == Status::invalid_argument);
+  bad.hold_ticks = 0;
+  REQUIRE(r.configure(bad) == Status::invalid_argument);
+}
+
+TEST_CASE("responder, held actions: a hold longer than the plant's lag credits each action with its own effect") {
+  // A plant whose actions change the error only kLag ticks after they are applied (as the
+  // vehicle's brake acts through its lag): e_(i+1) - e_i = bowl(a_(i - kLag)), no noise.
+  // Holding 4 ticks, every GP point's rate is the bowl at that very action; with the
+  // paper's one-tick credit (the positive control) most are an older action's.
+  constexpr std::size_t kLag = 3;
+  const ActionPoint optimum{0.2, 0.7};
+  auto bowl = [&](const ActionPoint& a) { return bowl_rate(a, optimum, 0.3); };
+  for (std::size_t hold : {4u, 1u}) {
+    ResponderConfig config;
+    config.smoothing = {Smoothing::none, 1, 0.5};
+    config.hold_ticks = hold;
+    GpUcbResponder r;
+    REQUIRE(r.configure(config) == Status::ok);
+    r.begin(std::vector<double>(14, 30.0));
+    double e = 30.0;
+    std::vector<ActionPoint> actions;
+    for (std::size_t i = 1; i <= 30; ++i) {
+      const ResponseStep s = r.step(e, {0.9, 0.5});
+      actions.push_back({s.action.a1, s.action.a2});
+      e += bowl(actions.size() > kLag ? actions[actions.size() - 1 - kLag] : ActionPoint{0.9, 0.5});
+    }
+    // At the last decision, the i-th point (in order of recording) has age n - i decisions.
+    const AgePenalty q;
+    const std::size_t n = r.gp().size();
+    std::size_t own = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double rate = r.gp().target(j) - q(n - j);
+      own += std::abs(rate - bowl(r.gp().point(j))) < 1e-9 ? 1 : 0;
+    }
+    CAPTURE(hold, n, own);
+    if (hold == 4) {
+      REQUIRE(n == 7);  // decisions at steps 1, 5, .., 29; the last one's rate is not in yet
+      REQUIRE(own == n);
+    } else {
+      REQUIRE(n == 29);
+      REQUIRE(own < n / 2);
+    }
+  }
+}
+
 TEST_CASE("responder follows a drifting optimum") {
   // a*(i) moves from (0.1, 0.9) to (0.9, 0.1) over the 30 steps, across the first action.
   // Measured when written: 6 steps inside the moving disc in every seed. Required: at least 3.

@@ -68,6 +68,8 @@ int experiment_command(int argc, const char* const* argv) {
       .option("length-scale", "L", "GP-UCB's kernel length-scale in both action components", "0.1")
       .option("smoothing-window", "W", "GP-UCB's moving-average window on e_t before the rate", "3")
       .flag("centred-targets", "GP-UCB variant beyond METHOD.md: penalised rates centred on their mean")
+      .option("hold-ticks", "H", "GP-UCB variant beyond METHOD.md: each action held H ticks, credited\n"
+              "with the rate at the end of its hold (1 = the paper's)", "1")
       .option("manual-distance", "M", "Test 2's trigger distance, centre to centre along the lane, for every\n"
               "scenario (a sensitivity study; default: each scenario file's)")
       .option("standstill-end", "M", "a standstill ends a run only within M m of the obstacle (the\n"
@@ -103,8 +105,9 @@ int experiment_command(int argc, const char* const* argv) {
   config.bo.gp.kernel.length_scales = {length_scale, length_scale};
   config.bo.smoothing.window = static_cast<std::size_t>(args.get_int("smoothing-window", 1, 30));
   config.bo.centre_targets = args.given("centred-targets");
+  config.bo.hold_ticks = static_cast<std::size_t>(args.get_int("hold-ticks", 1, 30));
   if (const char* problem = bo::validate(config.bo); *problem != '\0')
-    throw cli::UsageError(std::string("--first-action/--length-scale/--smoothing-window: ") + problem);
+    throw cli::UsageError(std::string("--first-action/--length-scale/--smoothing-window/--hold-ticks: ") + problem);
   if (args.given("manual-distance")) {
     config.manual_trigger_distance_m = args.get_double("manual-distance");
     if (config.speed_kmh != 30.0 || !(config.manual_trigger_distance_m > 0.0 && config.manual_trigger_distance_m <= 60.0))
