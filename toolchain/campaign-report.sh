@@ -6,7 +6,7 @@
 # (one fixed light, ULe recalibrated under it); then
 # docs/report/campaign.md (the findings in docs/report/findings.md, then every table, the
 # figures and the commands) with its figures in docs/report/images/.
-# usage: toolchain/campaign-report.sh BIN_DIR      (about 10 min on the 2-core machine)
+# usage: toolchain/campaign-report.sh BIN_DIR      (about 15 min on the 2-core machine)
 # With REPORT_ONLY=1 the campaigns are not re-run: the report is assembled from build/report/.
 set -euo pipefail
 bin="$1"

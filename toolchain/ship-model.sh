@@ -13,6 +13,9 @@
 #   6. the figures with those thresholds, and the int8 model's agreement along the same runs
 #      -> docs/images/vae_error_vs_distance.png, docs/images/vae_reconstructions.png,
 #      runtime/models/vae.profile.json.
+# Step 2 trains EPOCHS from scratch at one learning rate. The shipped model took six resumed runs
+# over three datasets (its card, vae.card.json, and the README's "The VAE" list them); re-derive
+# steps 3-6 for it with SKIP_TRAIN=1.
 # With SKIP_TRAIN=1 steps 1-2 are skipped (re-derive everything from the model in MODELS_DIR).
 # A candidate model is derived the same way without touching the shipped one: put its
 # vae.safetensors in a directory of its own and run with MODELS_DIR (and FIGURES_DIR) there.
