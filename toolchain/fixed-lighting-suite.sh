@@ -16,8 +16,8 @@ for file in "$scenarios"/scenario_*.json; do
     -e 's/("brightness": )\[[^]]*\]/\1[1.0, 1.0]/' \
     -e 's/("haze": )\[[^]]*\]/\1[0.1, 0.1]/' \
     "$file" >"$out/$(basename "$file")"
-  # Every one of the four ranges must have been found and fixed.
-  [ "$(grep -cE '"(sun_elevation_deg|sun_azimuth_deg|brightness|haze)": \[(45|30|1|0\.1)\.?0?, ' "$out/$(basename "$file")")" -eq 4 ] ||
+  # Every one of the four ranges must have been found and fixed: [v, v].
+  [ "$(grep -cE '"(sun_elevation_deg|sun_azimuth_deg|brightness|haze)": \[([0-9.]+), \2\]' "$out/$(basename "$file")")" -eq 4 ] ||
     { echo "fixed-lighting-suite: $file: a lighting range was not found" >&2; exit 1; }
 done
 echo "fixed-lighting suite: $out"
