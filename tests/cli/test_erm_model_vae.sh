@@ -70,6 +70,7 @@ printf '{"locations": {"A": {"ule": 300}}}\n' >"$work/thresholds.json"
 check "profile figures" test -s "$work/profile/error_vs_distance.png" -a -s "$work/profile/reconstructions.png"
 check "nominal errors of location A" test -s "$work/profile/nominal_errors_A.txt"
 check "profile.json has the int8 agreement" grep -qE '"same_decision_fraction": [0-9]' "$work/profile/profile.json"
+check "profile.json has a positive detail reference" grep -qE '"blur_3x3_median": [1-9]' "$work/profile/profile.json"
 printf '{"locations": {"A": {"ule": "high"}}}\n' >"$work/bad_thresholds.json"
 expect_error 1 'bad_thresholds\.json.*locations\.A\.ule' -- "$sim_bin" error-profile --model "$work/m.safetensors" \
   --scenarios "$work/one" --thresholds "$work/bad_thresholds.json" --out-dir "$work/profile"

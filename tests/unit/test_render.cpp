@@ -1,5 +1,6 @@
 // The camera renderer: determinism, the golden frame, what the picture shows where, pinhole
-// scaling, supersampling against shimmer, and that the ego car stays out of view.
+// scaling, supersampling against shimmer, that the ego car stays out of view, and the
+// frame-detail reference (box_blur_3x3_error) on hand-worked frames.
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -9,6 +10,7 @@
 
 #include "hal/types/image.hpp"
 #include "sim/render/camera.hpp"
+#include "sim/render/frame_detail.hpp"
 #include "sim/render/frame_png.hpp"
 #include "sim/render/lighting.hpp"
 #include "sim/render/renderer.hpp"
@@ -284,4 +286,25 @@ TEST_CASE("to_rgb_image copies the frame", "[render]") {
   CHECK(image.width == 64);
   CHECK(image.height == 64);
   CHECK(image.at(5, 3).g == 200);
+}
+
+// box_blur_3x3_error: each case worked by hand; per channel a lone 255 spreads as 255/9 per
+// window it falls into, and at the corner edge replication counts it 4, 2, 2 and 1 times.
+TEST_CASE("box_blur_3x3_error: flat, a lone pixel inside, a lone pixel in the corner") {
+  const double values = static_cast<double>(erm::hal::kImageValues);
+  Image frame;
+  frame.pixels.fill(137);
+  CHECK(box_blur_3x3_error(frame) == 0.0);
+
+  frame.pixels.fill(0);
+  for (std::size_t ch = 0; ch < 3; ++ch) frame.at(20, 30, ch) = 255;
+  // The pixel itself keeps 255 - 255/9; its eight neighbours get 255/9.
+  const double inside = 3.0 * 255.0 * 255.0 * (64.0 / 81.0 + 8.0 / 81.0) / values;
+  CHECK(box_blur_3x3_error(frame) == Approx(inside).epsilon(1e-12));
+
+  frame.pixels.fill(0);
+  for (std::size_t ch = 0; ch < 3; ++ch) frame.at(0, 0, ch) = 255;
+  // (0,0) blurs to 4*255/9, (0,1) and (1,0) to 2*255/9, (1,1) to 255/9.
+  const double corner = 3.0 * 255.0 * 255.0 * (25.0 + 4.0 + 4.0 + 1.0) / 81.0 / values;
+  CHECK(box_blur_3x3_error(frame) == Approx(corner).epsilon(1e-12));
 }

@@ -13,6 +13,10 @@
 // extrapolated values (what must exceed ULe to fire), per location; its maximum over the
 // nominal runs is the lowest ULe at which the detector would not have fired on any of them.
 //
+// Beside each nominal error stands the frame's detail reference (sim/render/frame_detail.hpp:
+// the error of its own 3 x 3 box blur), drawn per place and reported per location, so a reader
+// sees how much of the nominal e_t is fine detail a blurry reconstruction cannot keep.
+//
 // With --int8 BLOB the same frames also go through the int8 model, and profile.json reports
 // |e_int8 - e_float| / e_float over every frame and, with --thresholds, how often the detector
 // (METHOD.md section 4, per-location ULe) decides the same on both error series.
@@ -39,6 +43,7 @@
 #include "runtime/model_io/vae_file.hpp"
 #include "sim/autopilot/autopilot.hpp"
 #include "sim/episode/episode.hpp"
+#include "sim/render/frame_detail.hpp"
 #include "sim/render/frame_png.hpp"
 #include "sim/render/lighting.hpp"
 #include "sim/render/renderer.hpp"
@@ -57,6 +62,7 @@ constexpr double kRiseFactor = 1.2;
 struct Tick {
   double distance_m;  // along the lane, centre to centre
   double obstacle_error, nominal_error;
+  double nominal_blur_error;  // the nominal frame's 3 x 3 box-blur error (its detail reference)
   double obstacle_error_int8 = 0.0, nominal_error_int8 = 0.0;  // with --int8
 };
 
@@ -96,7 +102,7 @@ std::vector<Tick> profile_run(const sim::Scenario& scenario, std::uint64_t seed,
     if (distance < 0.0) break;
     renderer.render(map, obstacle, episode.vehicle().pose, lighting, d.noise_seed, episode.tick(), *frame);
     renderer.render(map, {}, episode.vehicle().pose, lighting, d.noise_seed, episode.tick(), *empty);
-    Tick t{distance, error_of(model, *frame), 0.0};
+    Tick t{distance, error_of(model, *frame), 0.0, sim::box_blur_3x3_error(*empty)};
     if (snapshot && !snapped && distance <= scenario.manual_trigger_distance_m) {
       snapshot->obstacle = *frame;
       snapshot->obstacle_recon.assign(model.reconstruction().begin(), model.reconstruction().end());
@@ -121,7 +127,7 @@ std::vector<Tick> profile_run(const sim::Scenario& scenario, std::uint64_t seed,
 
 struct Profile {
   const sim::Scenario* scenario = nullptr;
-  std::vector<double> bin_distance, band_lo, band_hi, obstacle_median;
+  std::vector<double> bin_distance, band_lo, band_hi, obstacle_median, blur_median;
   double nominal_p99 = 0.0;  // over every nominal tick of the scenario's runs
   // Farthest distance from which the obstacle's median e_t stays, all the way in, above
   // kRiseFactor x the nominal band's top at the same place: the obstacle's own signal.
@@ -134,13 +140,14 @@ struct Profile {
 Profile summarise(const sim::Scenario& s, const std::vector<std::vector<Tick>>& runs) {
   Profile p;
   p.scenario = &s;
-  std::map<int, std::vector<double>> nominal_bins, obstacle_bins;
+  std::map<int, std::vector<double>> nominal_bins, obstacle_bins, blur_bins;
   std::vector<double> all_nominal;
   for (const auto& run : runs)
     for (const auto& t : run) {
       const int bin = static_cast<int>(std::floor(t.distance_m / kBinWidth_m));
       nominal_bins[bin].push_back(t.nominal_error);
       obstacle_bins[bin].push_back(t.obstacle_error);
+      blur_bins[bin].push_back(t.nominal_blur_error);
       all_nominal.push_back(t.nominal_error);
       p.obstacle_peak = std::max(p.obstacle_peak, t.obstacle_error);
     }
@@ -150,10 +157,13 @@ Profile summarise(const sim::Scenario& s, const std::vector<std::vector<Tick>>& 
     std::sort(values.begin(), values.end());
     auto& obstacle = obstacle_bins[bin];
     std::sort(obstacle.begin(), obstacle.end());
+    auto& blur = blur_bins[bin];
+    std::sort(blur.begin(), blur.end());
     p.bin_distance.push_back((bin + 0.5) * kBinWidth_m);
     p.band_lo.push_back(values.front());
     p.band_hi.push_back(values.back());
     p.obstacle_median.push_back(cli::quantile_sorted(obstacle, 0.5));
+    p.blur_median.push_back(cli::quantile_sorted(blur, 0.5));
   }
   // Bins ascend in distance: walk outwards from the obstacle while the median stays above.
   for (std::size_t k = 0; k < p.bin_distance.size() && p.obstacle_median[k] > kRiseFactor * p.band_hi[k]; ++k)
@@ -169,7 +179,7 @@ void draw_profiles(const std::vector<Profile>& profiles, const std::map<char, do
   cli::RgbImage image(kColumns * kPanelW, rows * kPanelH + 24, {245, 245, 245});
   cli::draw_text(image, 8, 8,
                  "Error against distance to the obstacle: median with the obstacle (red), without it at the same places (grey band), "
-                 "run p99 (grey dashes), ULe (blue)",
+                 "run p99 (grey dashes), ULe (blue), 3x3 blur of the nominal frame (green)",
                  {30, 30, 30});
   for (std::size_t k = 0; k < profiles.size(); ++k) {
     const Profile& p = profiles[k];
@@ -185,6 +195,7 @@ void draw_profiles(const std::vector<Profile>& profiles, const std::map<char, do
     chart.band(p.bin_distance, p.band_lo, p.band_hi, {200, 200, 200});
     chart.horizontal(p.nominal_p99, {120, 120, 120}, true);
     if (auto it = ule.find(p.scenario->location); it != ule.end()) chart.horizontal(it->second, {40, 80, 220}, true);
+    chart.line(p.bin_distance, p.blur_median, {40, 150, 60});
     chart.line(p.bin_distance, p.obstacle_median, {210, 40, 40});
     if (p.rise_distance_m > 0.0) chart.vertical(p.rise_distance_m, {210, 40, 40}, true);
   }
@@ -291,7 +302,7 @@ int error_profile_command(int argc, const char* const* argv) {
   std::vector<Profile> profiles;
   std::vector<Snapshot> shots(suite.size());
   std::vector<const sim::Scenario*> order;
-  std::map<char, std::vector<double>> nominal_by_location, statistic_by_location;
+  std::map<char, std::vector<double>> nominal_by_location, blur_by_location, statistic_by_location;
   cli::ProgressBar bar("error-profile", suite.size() * runs);
   for (std::size_t s = 0; s < suite.size(); ++s) {
     std::vector<std::vector<Tick>> scenario_runs;
@@ -300,6 +311,7 @@ int error_profile_command(int argc, const char* const* argv) {
       detector_statistic(scenario_runs.back(), statistic_by_location[suite[s].location]);
       for (const auto& t : scenario_runs.back()) {
         nominal_by_location[suite[s].location].push_back(t.nominal_error);
+        blur_by_location[suite[s].location].push_back(t.nominal_blur_error);
         if (int8_model) {
           agreement.relative.push_back(std::abs(t.obstacle_error_int8 - t.obstacle_error) / t.obstacle_error);
           agreement.relative.push_back(std::abs(t.nominal_error_int8 - t.nominal_error) / t.nominal_error);
@@ -346,7 +358,8 @@ int error_profile_command(int argc, const char* const* argv) {
       const auto statistic = cli::summarize(statistic_by_location[location]);
       json.key(std::string(1, location)).begin_object().field("n", static_cast<std::uint64_t>(summary.n))
           .field("median", summary.median).field("p99", summary.p99).field("max", summary.max)
-          .field("detector_statistic_max", statistic.max).end_object();
+          .field("detector_statistic_max", statistic.max)
+          .field("blur_3x3_median", cli::summarize(blur_by_location[location]).median).end_object();
     }
     json.end_object();
     if (int8_model) {
