@@ -33,6 +33,7 @@ RunSpec run_spec(const CampaignConfig& config, const Scenario& scenario, const s
   spec.bo = config.bo;
   spec.manual_trigger_distance_m = config.manual_trigger_distance_m;
   spec.standstill_end_clearance_m = config.standstill_end_clearance_m;
+  spec.vehicle = config.vehicle;
   return spec;
 }
 

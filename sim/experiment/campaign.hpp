@@ -24,6 +24,7 @@ struct CampaignConfig {
   bo::ResponderConfig bo{};             // the GP-UCB responder's free choices
   double manual_trigger_distance_m = -1.0;  // Test 2; negative: each scenario file's
   double standstill_end_clearance_m = std::numeric_limits<double>::infinity();  // RunSpec's
+  VehicleParams vehicle{};                                                       // RunSpec's
 };
 
 // Runs in a fixed order (scenario, responder, replication) whatever the thread count; `progress`

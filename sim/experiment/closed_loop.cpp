@@ -13,7 +13,7 @@ namespace erm::sim {
 
 RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   const Scenario& scenario = *spec.scenario;
-  ScenarioWorld world(scenario, spec.seed, spec.replication, spec.target_speed_kmh);
+  ScenarioWorld world(scenario, spec.seed, spec.replication, spec.target_speed_kmh, spec.vehicle);
   Simulator& simulator = world.simulator;
   Episode& episode = simulator.episode();
   Autopilot& autopilot = world.autopilot;

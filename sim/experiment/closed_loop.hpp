@@ -25,6 +25,7 @@
 #include "runtime/executive/observation_model.hpp"
 #include "sim/episode/episode.hpp"
 #include "sim/scenario/scenario.hpp"
+#include "sim/vehicle/vehicle_params.hpp"
 
 namespace erm::sim {
 
@@ -48,6 +49,8 @@ struct RunSpec {
   // A standstill ends the run only within this clearance of the obstacle (Episode); infinity,
   // the default: anywhere. A finite value is a sensitivity study of that rule.
   double standstill_end_clearance_m = std::numeric_limits<double>::infinity();
+  // The car; another plant (with_instant_actuators) is a sensitivity study, not the paper's.
+  VehicleParams vehicle{};
   bool keep_path = false;  // copy the episode's time series into RunRecord::path (for plots)
 };
 

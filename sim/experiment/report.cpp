@@ -215,6 +215,9 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
       // -1: a standstill ends a run wherever the car stands (the default rule)
       .field("standstill_end_clearance_m",
              std::isfinite(config.standstill_end_clearance_m) ? config.standstill_end_clearance_m : -1.0);
+  json.key("actuators").begin_object().field("throttle_lag_s", config.vehicle.throttle_lag_s)
+      .field("brake_lag_s", config.vehicle.brake_lag_s).field("steer_lag_s", config.vehicle.steer_lag_s)
+      .field("max_steer_rate_radps", config.vehicle.max_steer_rate_radps).end_object();
   json.key("summary").begin_object();
   for (std::size_t j = 0; j < s.responders.size(); ++j) {
     const auto centre = cli::summarize(trigger_distances(records, s.responders[j], false));

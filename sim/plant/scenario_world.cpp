@@ -16,10 +16,10 @@ ScenarioDraw draw_at(const Scenario& scenario, std::uint64_t seed, std::uint32_t
 }  // namespace
 
 ScenarioWorld::ScenarioWorld(const Scenario& scenario, std::uint64_t seed, std::uint32_t replication,
-                             double target_speed_kmh)
+                             double target_speed_kmh, const VehicleParams& vehicle)
     : draw(draw_at(scenario, seed, replication, target_speed_kmh)),
-      simulator(Episode(nominal_town(), make_setup(scenario, draw), VehicleParams{}), CameraConfig{},
+      simulator(Episode(nominal_town(), make_setup(scenario, draw), vehicle), CameraConfig{},
                 make_lighting(draw.sun_elevation_deg, draw.sun_azimuth_deg, draw.brightness, draw.haze), draw.noise_seed),
-      autopilot(nominal_town().road(), VehicleParams{}, Lane::forward, simulator.episode().target_speed_mps()) {}
+      autopilot(nominal_town().road(), vehicle, Lane::forward, simulator.episode().target_speed_mps()) {}
 
 }  // namespace erm::sim

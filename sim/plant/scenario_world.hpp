@@ -13,7 +13,9 @@ namespace erm::sim {
 
 struct ScenarioWorld {
   // The drawn speed offset applies around `target_speed_kmh` (Test 2 runs Test 1's draws at 30).
-  ScenarioWorld(const Scenario& scenario, std::uint64_t seed, std::uint32_t replication, double target_speed_kmh);
+  // `vehicle`: the car's parameters, for the episode and the autopilot alike.
+  ScenarioWorld(const Scenario& scenario, std::uint64_t seed, std::uint32_t replication, double target_speed_kmh,
+                const VehicleParams& vehicle = {});
 
   ScenarioDraw draw;
   Simulator simulator;

@@ -10,6 +10,14 @@ bool non_negative(double v) noexcept { return std::isfinite(v) && v >= 0.0; }
 
 }  // namespace
 
+VehicleParams with_instant_actuators(VehicleParams p) noexcept {
+  p.throttle_lag_s = 0.0;
+  p.brake_lag_s = 0.0;
+  p.steer_lag_s = 0.0;
+  p.max_steer_rate_radps = 20.0;
+  return p;
+}
+
 const char* validate(const VehicleParams& p) noexcept {
   if (!positive(p.wheelbase_m)) return "wheelbase_m must be finite and > 0";
   if (!positive(p.length_m)) return "length_m must be finite and > 0";

@@ -60,6 +60,13 @@ struct VehicleParams {
   double physics_substep_s = 0.005;
 };
 
+// The plant of a sensitivity study (erm-sim experiment --actuators instant), not a car: `p` with
+// actuators that answer within one physics substep: no throttle, brake or steering lag, and a
+// steering rate of 20 rad/s, lock to lock in 58 ms (about one 50 ms tick). It bounds how much
+// of the method's trouble comes from actuators slower than its one-tick credit (METHOD.md
+// section 5 credits each action with the next tick's error-rate).
+VehicleParams with_instant_actuators(VehicleParams p) noexcept;
+
 // "" when the parameters are usable, otherwise a one-line message naming the first bad field.
 const char* validate(const VehicleParams& params) noexcept;
 

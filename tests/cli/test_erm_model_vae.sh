@@ -91,6 +91,13 @@ expect_error 2 'standstill-end: must be in \[0, 100\] m, got -1' -- "$sim_bin" e
 expect_error 2 "hold-ticks: expected an integer in \\[1, 30\\], got '0'" -- "$sim_bin" experiment --suite "$work/one" \
   --model "$work/m.ermq" --thresholds "$work/thresholds.json" --hold-ticks 0
 check "experiment JSON records the standstill rule (-1: anywhere)" grep -q '"standstill_end_clearance_m": -1' "$work/t1.json"
+check "experiment JSON records the typical actuators" grep -q '"steer_lag_s": 0.1,' "$work/t1.json"
+"$sim_bin" experiment --suite "$work/one" --reps 1 --responders brake --model "$work/m.ermq" \
+  --thresholds "$work/thresholds.json" --actuators instant --json "$work/t1_instant.json" >/dev/null 2>&1
+check "experiment JSON records the instant actuators" grep -qE '"steer_lag_s": 0,.*"max_steer_rate_radps": 20' \
+  <<<"$(tr -d '\n' <"$work/t1_instant.json")"
+expect_error 2 "actuators: expected typical or instant, got 'slow'" -- "$sim_bin" experiment --suite "$work/one" \
+  --model "$work/m.ermq" --thresholds "$work/thresholds.json" --actuators slow
 cp "$work/m.ermq" "$work/flipped.ermq"
 printf '\x01' | dd of="$work/flipped.ermq" bs=1 seek=100000 conv=notrunc 2>/dev/null
 expect_error 1 'flipped\.ermq: .*CRC' -- "$model_bin" infer --model "$work/flipped.ermq" --image "$work/frame.png"

@@ -189,6 +189,26 @@ TEST_CASE("the steering rate limit holds, from lock to lock") {
   REQUIRE(ticks_to_full_right * kControlPeriod_s <= 2.0 * p.max_steer_angle_rad / p.max_steer_rate_radps + 0.6);
 }
 
+// The sensitivity study's plant: one tick of full lock and full brake delivers all of both; the
+// typical car (the control) delivers a fraction of either.
+TEST_CASE("instant actuators: full lock and full braking within one tick") {
+  const VehicleParams typical = ideal_params();
+  const VehicleParams instant = with_instant_actuators(typical);
+  REQUIRE(std::string(validate(instant)).empty());
+  const auto after_one_tick = [](const VehicleParams& p, const ActuatorCommand& command) {
+    VehicleState s = cruising(5.0);
+    VehicleModel(p).step(s, command);
+    return s;
+  };
+  const ActuatorCommand full_left{0.0, 0.0, 1.0}, full_brake{0.0, 1.0, 0.0};
+  CHECK(std::abs(after_one_tick(instant, full_left).steer_angle_rad) == Approx(instant.max_steer_angle_rad));
+  // Full deceleration from the end of the first substep on (its trapezoid averages 0 and full).
+  CHECK(after_one_tick(instant, full_brake).speed_mps ==
+        Approx(5.0 - instant.max_brake_decel_mps2 * (kControlPeriod_s - 0.5 * instant.physics_substep_s)));
+  CHECK(std::abs(after_one_tick(typical, full_left).steer_angle_rad) < 0.1 * typical.max_steer_angle_rad);
+  CHECK(after_one_tick(typical, full_brake).speed_mps > 5.0 - 0.5 * typical.max_brake_decel_mps2 * kControlPeriod_s);
+}
+
 TEST_CASE("acceleration from rest to 20 km/h") {
   const double target = 20.0 * kKmh;
   const auto time_to_target = [&](const VehicleParams& p) {

@@ -18,6 +18,7 @@
 #include "sim/experiment/top_down_plot.hpp"
 #include "sim/experiment/thresholds.hpp"
 #include "sim/tools/erm_sim/commands.hpp"
+#include "sim/vehicle/vehicle_params.hpp"
 
 namespace erm::sim_tool {
 namespace {
@@ -75,6 +76,8 @@ int experiment_command(int argc, const char* const* argv) {
       .option("standstill-end", "M", "a standstill ends a run only within M m of the obstacle (the\n"
               "footprint's clearance where it stands); elsewhere the run goes\n"
               "on (a sensitivity study; default: anywhere)")
+      .option("actuators", "KIND", "typical (the car's lags and steering rate) or instant (none, and\n"
+              "lock to lock in about a tick: a sensitivity study)", "typical")
       .option("json", "OUT", "write the summary and every run as JSON")
       .option("markdown", "OUT", "write Table 1, the trigger distances and how the successes came as Markdown")
       .option("figure", "PNG", "write the Figure 3 analogue (scenario 1) here")
@@ -118,6 +121,9 @@ int experiment_command(int argc, const char* const* argv) {
     if (!(config.standstill_end_clearance_m >= 0.0 && config.standstill_end_clearance_m <= 100.0))
       throw cli::UsageError("--standstill-end: must be in [0, 100] m, got " + args.get("standstill-end"));
   }
+  if (args.get("actuators") == "instant") config.vehicle = sim::with_instant_actuators(config.vehicle);
+  else if (args.get("actuators") != "typical")
+    throw cli::UsageError("--actuators: expected typical or instant, got '" + args.get("actuators") + "'");
   if (config.speed_kmh == 20.0) config.ule = sim::read_thresholds(args.get("thresholds"), args.get("ule-key"));
 
   std::size_t total = 0;
