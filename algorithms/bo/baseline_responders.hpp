@@ -1,7 +1,8 @@
 #pragma once
 // The paper's baselines (METHOD.md section 7), behind the same interface as GP-UCB:
-// a uniformly random action at every step, and no action (the policy keeps driving); and the
-// simplest honest heuristic, full brake with the wheels straight at every step.
+// a uniformly random action at every step, and no action (the policy keeps driving); and one
+// action held at every step: full brake with the wheels straight (the simplest honest
+// heuristic), or any other (to map which actions the method's objective favours).
 
 #include <cstdint>
 
@@ -23,11 +24,17 @@ class RandomResponder final : public Responder {
   base::SplitMix64 rng_;
 };
 
-class FullBrakeResponder final : public Responder {
+class FixedActionResponder final : public Responder {
  public:
-  const char* name() const noexcept override { return "brake"; }
+  // `name` must outlive the responder (a string literal).
+  FixedActionResponder(hal::Action action, const char* name) noexcept : action_(action), name_(name) {}
+  const char* name() const noexcept override { return name_; }
   void begin(std::span<const double>) noexcept override {}
-  ResponseStep step(double, hal::Action) noexcept override { return {hal::kSafeAction, base::Status::ok}; }
+  ResponseStep step(double, hal::Action) noexcept override { return {action_, base::Status::ok}; }
+
+ private:
+  hal::Action action_;
+  const char* name_;
 };
 
 class NoActionResponder final : public Responder {

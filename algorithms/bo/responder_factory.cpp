@@ -1,8 +1,29 @@
 #include "algorithms/bo/responder_factory.hpp"
 
+#include <cmath>
+#include <cstdlib>
+
 #include "algorithms/bo/baseline_responders.hpp"
 
 namespace erm::bo {
+namespace {
+
+// "A1:A2" -> the action, both in [0, 1]; false for anything else.
+bool parse_action(const std::string& text, hal::Action& out) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  const double a1 = std::strtod(begin, &end);
+  if (end == begin || *end != ':') return false;
+  const char* second = end + 1;
+  const double a2 = std::strtod(second, &end);
+  if (end == second || *end != '\0') return false;
+  const auto in_unit = [](double v) { return std::isfinite(v) && v >= 0.0 && v <= 1.0; };
+  if (!in_unit(a1) || !in_unit(a2)) return false;
+  out = {a1, a2};
+  return true;
+}
+
+}  // namespace
 
 std::unique_ptr<Responder> make_responder(const std::string& name, std::uint64_t seed,
                                           const ResponderConfig& bo_config) {
@@ -15,7 +36,11 @@ std::unique_ptr<Responder> make_responder(const std::string& name, std::uint64_t
   }
   if (name == "random") return std::make_unique<RandomResponder>(seed);
   if (name == "none") return std::make_unique<NoActionResponder>();
-  if (name == "brake") return std::make_unique<FullBrakeResponder>();
+  if (name == "brake") return std::make_unique<FixedActionResponder>(hal::kSafeAction, "brake");
+  constexpr std::string_view kHold = "hold:";
+  hal::Action held;
+  if (name.starts_with(kHold) && parse_action(name.substr(kHold.size()), held))
+    return std::make_unique<FixedActionResponder>(held, "hold");
   return nullptr;
 }
 

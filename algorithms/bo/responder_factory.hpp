@@ -1,7 +1,9 @@
 #pragma once
 // The responders by name, for configuration files and command lines: "bo" (GP-UCB, the
-// method), the paper's baselines "random" and "none", and the heuristic "brake" (full brake at
-// the trigger). Start-up code only: it allocates the responder on the heap.
+// method), the paper's baselines "random" and "none", the heuristic "brake" (full brake at
+// the trigger), and "hold:A1:A2", one action held through the response (A1, A2 in [0, 1],
+// METHOD.md section 6; for studies of the objective). Start-up code only: it allocates the
+// responder on the heap.
 
 #include <cstdint>
 #include <memory>
@@ -12,7 +14,7 @@
 
 namespace erm::bo {
 
-inline constexpr const char* kResponderNames = "bo, random, none, brake";
+inline constexpr const char* kResponderNames = "bo, random, none, brake, hold:A1:A2";
 
 // nullptr for an unknown name or a `bo_config` that validate() refuses. `seed` seeds the
 // random responder and GP-UCB's random first action (it replaces bo_config.seed).

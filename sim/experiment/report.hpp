@@ -31,7 +31,8 @@ void print_table(std::ostream& out, const CampaignConfig& config, const Campaign
                  const std::vector<RunRecord>& records);
 // Table 1 as a Markdown table (success % and Wilson 95 % interval per cell, the averages), then
 // one line per responder on where the first trigger happened, a table of how the successes
-// ended, and (detector trigger) one of successes by the bumper gap at the first trigger.
+// ended, one of the error-rate early in the response by outcome, and (detector trigger) one of
+// successes by the bumper gap at the first trigger.
 void write_markdown(std::ostream& out, const CampaignConfig& config, const CampaignSummary& summary,
                     const std::vector<RunRecord>& records);
 void write_json(std::ostream& out, const CampaignConfig& config, const CampaignSummary& summary,

@@ -11,6 +11,7 @@
 #include "algorithms/bo/baseline_responders.hpp"
 #include "algorithms/bo/error_rate.hpp"
 #include "algorithms/bo/gp_ucb_responder.hpp"
+#include "algorithms/bo/responder_factory.hpp"
 #include "algorithms/bo/schedules.hpp"
 #include "tests/support/acquisition_reference.hpp"
 #include "tests/support/alloc_counter.hpp"
@@ -558,4 +559,23 @@ TEST_CASE("baselines: random is uniform and seeded; no-action passes the policy 
   REQUIRE(s.action.a2 == 0.3);
   REQUIRE(none.step(kNan, {1.4, 0.3}).status == Status::not_finite);
   REQUIRE(none.step(30.0, {1.4, 0.3}).action.a1 == 1.0);  // clamped
+}
+
+TEST_CASE("responders by name: brake and hold:A1:A2 hold their action; malformed names are refused") {
+  const auto action_of = [](const std::string& name) {
+    auto responder = erm::bo::make_responder(name, 1);
+    REQUIRE(responder);
+    responder->begin({});
+    (void)responder->step(30.0, {0.9, 0.9});
+    return responder->step(45.0, {0.9, 0.9}).action;  // the second step: still the same action
+  };
+  const auto brake = action_of("brake");
+  CHECK(brake.a1 == 0.0);
+  CHECK(brake.a2 == 0.5);
+  const auto held = action_of("hold:0.25:1");
+  CHECK(held.a1 == 0.25);
+  CHECK(held.a2 == 1.0);
+  for (const char* bad : {"hold:", "hold:0.5", "hold:0.5:", "hold:0.5:1.5", "hold:-0.1:0.5", "hold:0.5:0.5x",
+                          "hold:nan:0.5", "hold:0.5,0.5", "halt"})
+    CHECK_FALSE(erm::bo::make_responder(bad, 1));
 }

@@ -80,6 +80,34 @@ TEST_CASE("report: successes by the bumper gap at the first trigger, and how the
   CHECK(test2.find("| bo | 2 | 0 | 0 | 1 | 1 | 0 | 0 |") != std::string::npos);
 }
 
+TEST_CASE("report: the error-rate early in the response, by outcome", "[experiment]") {
+  sim::CampaignConfig config;
+  config.scenarios = {scenario(1)};
+  config.responders = {"hold"};
+  config.speed_kmh = 30.0;
+  const auto run = [](bool success, std::vector<double> errors) {
+    sim::RunRecord r;
+    r.scenario_id = 1;
+    r.responder = "hold";
+    r.success = success;
+    r.end = success ? "elapsed" : "collision";
+    r.response_errors = std::move(errors);
+    return r;
+  };
+  // Worked rates (e_k - e_1) / (k - 1), k = min(10, steps): a success rising by 20 per tick for 12
+  // steps (only the first 10 count: 180 / 9 = 20); failures of 4 steps (30 / 3 = 10) and 3 steps
+  // (-12 / 2 = -6); a 2-step response is too short to count.
+  std::vector<double> rising(12);
+  for (std::size_t i = 0; i < rising.size(); ++i) rising[i] = 100.0 + 20.0 * static_cast<double>(i) + (i >= 10 ? 500.0 : 0.0);
+  const std::vector<sim::RunRecord> records = {run(true, rising), run(false, {50, 60, 70, 80}), run(false, {90, 84, 78}),
+                                               run(false, {10, 99})};
+  std::ostringstream out;
+  sim::write_markdown(out, config, sim::summarise(config, records), records);
+  // all {-6, 10, 20}: median 10, quartiles -6 + 0.5 * 16 = 2 and 10 + 0.5 * 10 = 15; failures
+  // {-6, 10}: median 2, quartiles -6 + 0.25 * 16 = -2 and 6 (linear interpolation, as NumPy)
+  CHECK(out.str().find("| hold | 10 (2–15), n = 3 | 20 (20–20), n = 1 | 2 (-2–6), n = 2 |") != std::string::npos);
+}
+
 // Scenario 1's manual trigger is 9 m centre to centre, a bumper gap of about 4.1 m. Full brake
 // needs v * 0.2 s (the brake lag) + v^2 / (2 * 8 m/s^2): 3.0 m from 20 km/h, so the car stops
 // short within the 30 response ticks; the autopilot then drives on (METHOD.md: control goes

@@ -58,7 +58,9 @@ int experiment_command(int argc, const char* const* argv) {
   args.option("suite", "DIR", "scenario directory ('paper' = sim/scenarios)", "paper")
       .option("speed", "KMH", "20 (Test 1) or 30 (Test 2)", "20")
       .option("reps", "N", "replications per scenario and responder (0 = the paper's, Table D2)", "0")
-      .option("responders", "LIST", "comma-separated: bo, random, none, brake, swerve", "bo,random,none")
+      .option("responders", "LIST", "comma-separated: bo, random, none, brake, swerve, or hold:A1:A2 (one\n"
+              "action held through the response, A1 and A2 in [0, 1]: a study of the objective)",
+              "bo,random,none")
       .option("jobs", "J", "threads", "2")
       .option("seed", "S", "seed of the scenario draws and the responders", "1")
       .option("model", "MODEL", "the VAE: .ermq (int8, as the firmware) or .safetensors (float)",
@@ -94,7 +96,7 @@ int experiment_command(int argc, const char* const* argv) {
   config.responders = cli::split_list(args.get("responders"));
   for (const auto& r : config.responders)
     if (r != "swerve" && !bo::make_responder(r, 1))
-      throw cli::UsageError("--responders: unknown responder '" + r + "' (bo, random, none, brake, swerve)");
+      throw cli::UsageError("--responders: unknown responder '" + r + "' (bo, random, none, brake, swerve, hold:A1:A2)");
   if (config.responders.empty()) throw cli::UsageError("--responders: empty list");
   config.jobs = static_cast<unsigned>(args.get_int("jobs", 1, 64));
   config.seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
