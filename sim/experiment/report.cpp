@@ -12,6 +12,7 @@
 #include "runtime/cli/json_writer.hpp"
 #include "runtime/cli/png_io.hpp"
 #include "runtime/cli/summary_stats.hpp"
+#include "sim/experiment/objective_map.hpp"
 
 namespace erm::sim {
 namespace {
@@ -106,24 +107,6 @@ void write_success_end_table(std::ostream& out, const std::vector<std::string>& 
   }
 }
 
-// What the method's objective saw early in a response: the mean error-rate over its first
-// kEarlySteps steps, (e_k - e_1) / (k - 1) with k = min(kEarlySteps, steps), for runs whose
-// (last) response lasted at least 3 steps. METHOD.md section 5 minimises the rate, so if the
-// runs that succeed show the higher rate, the objective points away from what avoids the obstacle.
-constexpr std::size_t kEarlySteps = 10;
-
-std::vector<double> early_rates(const std::vector<RunRecord>& records, const std::string& responder, int outcome) {
-  std::vector<double> out;  // outcome: 1 successes, 0 failures, -1 both
-  for (const auto& r : records) {
-    if (r.responder != responder || r.response_errors.size() < 3) continue;
-    if (outcome >= 0 && r.success != (outcome == 1)) continue;
-    const std::size_t k = std::min(kEarlySteps, r.response_errors.size());
-    out.push_back((r.response_errors[k - 1] - r.response_errors[0]) / static_cast<double>(k - 1));
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
 // "median (p25–p75), n" of a sorted sample, or "–".
 std::string quartiles(const std::vector<double>& sorted) {
   if (sorted.empty()) return "–";
@@ -133,17 +116,41 @@ std::string quartiles(const std::vector<double>& sorted) {
   return s.str();
 }
 
-void write_early_rate_table(std::ostream& out, const std::vector<std::string>& responders,
-                            const std::vector<RunRecord>& records) {
+void write_early_rate_table(std::ostream& out, const CampaignSummary& s, const std::vector<RunRecord>& records) {
   out << "The error-rate early in the response (mean over its first " << kEarlySteps
       << " steps, per tick; median (25–75 %), runs), by outcome:\n\n"
-         "| responder | all | successes | failures |\n|---|---|---|---|\n";
-  for (const auto& r : responders)
-    out << "| " << r << " | " << quartiles(early_rates(records, r, -1)) << " | " << quartiles(early_rates(records, r, 1))
-        << " | " << quartiles(early_rates(records, r, 0)) << " |\n";
+         "| responder | success % | all | successes | failures |\n|---|---|---|---|---|\n";
+  for (std::size_t j = 0; j < s.responders.size(); ++j) {
+    const std::string& r = s.responders[j];
+    out << "| " << r << " | " << std::fixed << std::setprecision(1) << s.average_pct[j] << " | "
+        << quartiles(early_error_rates(records, r, -1)) << " | " << quartiles(early_error_rates(records, r, 1)) << " | "
+        << quartiles(early_error_rates(records, r, 0)) << " |\n";
+  }
+  const auto held = held_actions(s, records);
+  if (held.size() < 3) return;
+  std::vector<double> success, rate;
+  for (const auto& h : held) {
+    success.push_back(h.success_pct);
+    rate.push_back(h.early_rate_p50);
+  }
+  out << "\nOver the " << held.size() << " held actions, Spearman's rank correlation of success % with the median early "
+      << "error-rate is " << std::setprecision(2) << spearman(success, rate)
+      << " (the method seeks the lowest rate, so it can find the actions that succeed only if this is negative).\n";
 }
 
 }  // namespace
+
+std::vector<double> early_error_rates(const std::vector<RunRecord>& records, const std::string& responder, int outcome) {
+  std::vector<double> out;
+  for (const auto& r : records) {
+    if (r.responder != responder || r.response_errors.size() < 3) continue;
+    if (outcome >= 0 && r.success != (outcome == 1)) continue;
+    const std::size_t k = std::min(kEarlySteps, r.response_errors.size());
+    out.push_back((r.response_errors[k - 1] - r.response_errors[0]) / static_cast<double>(k - 1));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
 
 CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRecord>& records) {
   CampaignSummary s;
@@ -238,7 +245,7 @@ void write_markdown(std::ostream& out, const CampaignConfig& config, const Campa
   out << "\n";
   write_success_end_table(out, s.responders, records);
   out << "\n";
-  write_early_rate_table(out, s.responders, records);
+  write_early_rate_table(out, s, records);
   if (config.speed_kmh > 25.0) return;  // a manual trigger comes at one place for every run
   out << "\n";
   write_gap_table(out, s.responders, records);
@@ -263,10 +270,18 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
     const auto gap = cli::summarize(trigger_distances(records, s.responders[j], true));
     json.key(s.responders[j]).begin_object().field("success_pct", s.average_pct[j])
         .field("trigger_centre_m_p50", centre.median).field("trigger_bumper_gap_m_p50", gap.median);
-    const auto rates = early_rates(records, s.responders[j], -1);
+    const auto rates = early_error_rates(records, s.responders[j], -1);
     json.field("early_error_rate_p50", rates.empty() ? 0.0 : cli::quantile_sorted(rates, 0.5)).end_object();
   }
   json.end_object();
+  if (const auto held = held_actions(s, records); held.size() >= 3) {
+    std::vector<double> success, rate;
+    for (const auto& h : held) {
+      success.push_back(h.success_pct);
+      rate.push_back(h.early_rate_p50);
+    }
+    json.field("held_actions_spearman", spearman(success, rate));
+  }
   json.key("scenarios").begin_array();
   for (std::size_t i = 0; i < s.scenario_ids.size(); ++i) {
     json.begin_object().field("id", s.scenario_ids[i]);

@@ -27,6 +27,14 @@ struct CampaignSummary {
 
 CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRecord>& records);
 
+// What the method's objective saw early in a response: per run of `responder` whose (last)
+// response lasted at least 3 steps, the mean error-rate over its first kEarlySteps steps,
+// (e_k - e_1) / (k - 1) with k = min(kEarlySteps, steps); ascending. outcome: 1 successes only,
+// 0 failures only, -1 both. METHOD.md section 5 minimises the rate, so if the runs that succeed
+// show the higher rate, the objective points away from what avoids the obstacle.
+inline constexpr std::size_t kEarlySteps = 10;
+std::vector<double> early_error_rates(const std::vector<RunRecord>& records, const std::string& responder, int outcome);
+
 void print_table(std::ostream& out, const CampaignConfig& config, const CampaignSummary& summary,
                  const std::vector<RunRecord>& records);
 // Table 1 as a Markdown table (success % and Wilson 95 % interval per cell, the averages), then

@@ -92,9 +92,14 @@ expect_error 2 "hold-ticks: expected an integer in \\[1, 30\\], got '0'" -- "$si
   --model "$work/m.ermq" --thresholds "$work/thresholds.json" --hold-ticks 0
 check "experiment JSON records the standstill rule (-1: anywhere)" grep -q '"standstill_end_clearance_m": -1' "$work/t1.json"
 check "experiment JSON records the typical actuators" grep -q '"steer_lag_s": 0.1,' "$work/t1.json"
-"$sim_bin" experiment --suite "$work/one" --reps 1 --responders brake,hold:0:1 --model "$work/m.ermq" \
-  --thresholds "$work/thresholds.json" --actuators instant --json "$work/t1_instant.json" >/dev/null 2>&1
+"$sim_bin" experiment --suite "$work/one" --reps 1 --responders brake,hold:0:1,hold:1:0,hold:0.5:0.5 --model "$work/m.ermq" \
+  --thresholds "$work/thresholds.json" --actuators instant --json "$work/t1_instant.json" \
+  --objective-map "$work/objective.png" >/dev/null 2>&1
 check "experiment runs a held action" grep -q '"responder": "hold:0:1"' "$work/t1_instant.json"
+check "three held actions give the correlation" grep -qE '"held_actions_spearman": -?[0-9]' "$work/t1_instant.json"
+check "objective map written" test -s "$work/objective.png"
+expect_error 2 "objective-map: needs hold:A1:A2 responders, got 'bo'" -- "$sim_bin" experiment --suite "$work/one" \
+  --model "$work/m.ermq" --thresholds "$work/thresholds.json" --responders bo --objective-map "$work/x.png"
 check "experiment JSON records the instant actuators" grep -qE '"steer_lag_s": 0,.*"max_steer_rate_radps": 20' \
   <<<"$(tr -d '\n' <"$work/t1_instant.json")"
 expect_error 2 "responders: unknown responder 'hold:2:0'" -- "$sim_bin" experiment --suite "$work/one" \

@@ -4,10 +4,13 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <sstream>
+#include <vector>
 
 #include "sim/experiment/campaign.hpp"
 #include "sim/experiment/closed_loop.hpp"
+#include "sim/experiment/objective_map.hpp"
 #include "sim/experiment/report.hpp"
 #include "sim/scenario/scenario.hpp"
 
@@ -105,7 +108,50 @@ TEST_CASE("report: the error-rate early in the response, by outcome", "[experime
   sim::write_markdown(out, config, sim::summarise(config, records), records);
   // all {-6, 10, 20}: median 10, quartiles -6 + 0.5 * 16 = 2 and 10 + 0.5 * 10 = 15; failures
   // {-6, 10}: median 2, quartiles -6 + 0.25 * 16 = -2 and 6 (linear interpolation, as NumPy)
-  CHECK(out.str().find("| hold | 10 (2–15), n = 3 | 20 (20–20), n = 1 | 2 (-2–6), n = 2 |") != std::string::npos);
+  CHECK(out.str().find("| hold | 25.0 | 10 (2–15), n = 3 | 20 (20–20), n = 1 | 2 (-2–6), n = 2 |") != std::string::npos);
+}
+
+TEST_CASE("objective study: Spearman's rank correlation against worked values", "[experiment]") {
+  // y's ranks with the tie 7, 7 at 3.5 each: 1, 2, 3.5, 5, 3.5; Pearson on the ranks = 8 / sqrt(10 * 9.5).
+  const std::vector<double> x = {1, 2, 3, 4, 5}, y = {5, 6, 7, 8, 7};
+  CHECK(sim::spearman(x, y) == Approx(8.0 / std::sqrt(95.0)).epsilon(1e-12));
+  const std::vector<double> falling = {9, 7, 5, 3, 1}, flat = {2, 2, 2, 2, 2};
+  CHECK(sim::spearman(x, falling) == Approx(-1.0));
+  CHECK(sim::spearman(x, flat) == 0.0);
+  CHECK(sim::spearman(std::vector<double>{1, 2}, std::vector<double>{2, 1}) == 0.0);
+}
+
+TEST_CASE("objective study: the held actions, their success and early rate, and the correlation line", "[experiment]") {
+  sim::CampaignConfig config;
+  config.scenarios = {scenario(1)};
+  config.responders = {"bo", "hold:0:0.5", "hold:0.5:0", "hold:1:1"};
+  config.speed_kmh = 30.0;
+  const auto run = [](const char* responder, bool success, double rate) {
+    sim::RunRecord r;
+    r.scenario_id = 1;
+    r.responder = responder;
+    r.success = success;
+    r.end = success ? "elapsed" : "collision";
+    r.response_errors = {100.0, 100.0 + rate, 100.0 + 2.0 * rate};
+    return r;
+  };
+  // The action that succeeds most has the highest rate: the correlation is +1.
+  const std::vector<sim::RunRecord> records = {run("bo", false, 0.0),          run("hold:0:0.5", false, 5.0),
+                                               run("hold:0.5:0", true, 20.0),  run("hold:0.5:0", false, 20.0),
+                                               run("hold:1:1", true, 40.0)};
+  const auto summary = sim::summarise(config, records);
+  const auto held = sim::held_actions(summary, records);
+  REQUIRE(held.size() == 3);
+  CHECK(held[1].a1 == 0.5);
+  CHECK(held[1].a2 == 0.0);
+  CHECK(held[1].success_pct == 50.0);
+  CHECK(held[1].early_rate_p50 == 20.0);
+  CHECK(held[2].success_pct == 100.0);
+  std::ostringstream out;
+  sim::write_markdown(out, config, summary, records);
+  CHECK(out.str().find("| hold:0.5:0 | 50.0 | 20 (20–20), n = 2 |") != std::string::npos);
+  CHECK(out.str().find("Over the 3 held actions, Spearman's rank correlation of success % with the median early "
+                       "error-rate is 1.00") != std::string::npos);
 }
 
 // Scenario 1's manual trigger is 9 m centre to centre, a bumper gap of about 4.1 m. Full brake

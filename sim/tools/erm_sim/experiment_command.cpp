@@ -2,6 +2,7 @@
 // scenarios x responders x replications in closed loop with the VAE, the detector and each
 // responder; prints Table 1's layout and writes every run as JSON, plus the Figure 3 analogue.
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "runtime/cli/progress_bar.hpp"
 #include "sim/experiment/campaign.hpp"
 #include "sim/experiment/closed_loop.hpp"
+#include "sim/experiment/objective_map.hpp"
 #include "sim/experiment/report.hpp"
 #include "sim/experiment/top_down_plot.hpp"
 #include "sim/experiment/thresholds.hpp"
@@ -83,6 +85,8 @@ int experiment_command(int argc, const char* const* argv) {
       .option("json", "OUT", "write the summary and every run as JSON")
       .option("markdown", "OUT", "write Table 1, the trigger distances and how the successes came as Markdown")
       .option("figure", "PNG", "write the Figure 3 analogue (scenario 1) here")
+      .option("objective-map", "PNG", "with hold:A1:A2 responders: their success % and early error-rate\n"
+              "over the action square")
       .option("plots", "DIR", "top-down plots of replications 0 and 1 of the first scenario per responder");
   if (!args.parse(argc, argv, 2)) return 0;
 
@@ -98,6 +102,9 @@ int experiment_command(int argc, const char* const* argv) {
     if (r != "swerve" && !bo::make_responder(r, 1))
       throw cli::UsageError("--responders: unknown responder '" + r + "' (bo, random, none, brake, swerve, hold:A1:A2)");
   if (config.responders.empty()) throw cli::UsageError("--responders: empty list");
+  if (args.given("objective-map") &&
+      std::none_of(config.responders.begin(), config.responders.end(), [](const std::string& r) { return r.starts_with("hold:"); }))
+    throw cli::UsageError("--objective-map: needs hold:A1:A2 responders, got '" + args.get("responders") + "'");
   config.jobs = static_cast<unsigned>(args.get_int("jobs", 1, 64));
   config.seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
   config.model_path = args.get("model");
@@ -148,6 +155,7 @@ int experiment_command(int argc, const char* const* argv) {
     sim::write_markdown(out, config, summary, records);
   }
   if (args.given("figure")) sim::draw_response_figure(args.get("figure"), config.scenarios.front().id, config, records);
+  if (args.given("objective-map")) sim::draw_objective_map(args.get("objective-map"), sim::held_actions(summary, records));
   if (args.given("plots")) write_plots(args.get("plots"), config);
   return 0;
 }

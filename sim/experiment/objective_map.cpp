@@ -1,0 +1,121 @@
+#include "sim/experiment/objective_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+
+#include "runtime/cli/png_io.hpp"
+#include "runtime/cli/summary_stats.hpp"
+
+namespace erm::sim {
+namespace {
+
+// Mean ranks, 1-based: equal values share the mean of the ranks they span.
+std::vector<double> ranks(std::span<const double> v) {
+  std::vector<std::size_t> order(v.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
+  std::vector<double> r(v.size());
+  for (std::size_t i = 0; i < order.size();) {
+    std::size_t j = i;
+    while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
+    const double mean_rank = 0.5 * static_cast<double>(i + j) + 1.0;
+    for (std::size_t k = i; k <= j; ++k) r[order[k]] = mean_rank;
+    i = j + 1;
+  }
+  return r;
+}
+
+std::vector<double> distinct_sorted(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
+}
+
+// White to `full` as t goes 0 to 1.
+cli::Rgb shade(double t, cli::Rgb full) {
+  const double c = std::clamp(t, 0.0, 1.0);
+  const auto mix = [&](std::uint8_t f) { return static_cast<std::uint8_t>(std::lround(255.0 + c * (f - 255.0))); };
+  return {mix(full.r), mix(full.g), mix(full.b)};
+}
+
+}  // namespace
+
+std::vector<HeldAction> held_actions(const CampaignSummary& summary, const std::vector<RunRecord>& records) {
+  std::vector<HeldAction> out;
+  for (std::size_t j = 0; j < summary.responders.size(); ++j) {
+    HeldAction h;
+    if (std::sscanf(summary.responders[j].c_str(), "hold:%lf:%lf", &h.a1, &h.a2) != 2) continue;
+    h.success_pct = summary.average_pct[j];
+    const auto rates = early_error_rates(records, summary.responders[j], -1);
+    h.early_rate_p50 = rates.empty() ? 0.0 : cli::quantile_sorted(rates, 0.5);
+    out.push_back(h);
+  }
+  return out;
+}
+
+double spearman(std::span<const double> x, std::span<const double> y) {
+  if (x.size() != y.size() || x.size() < 3) return 0.0;
+  const auto rx = ranks(x), ry = ranks(y);
+  const double mean = 0.5 * static_cast<double>(x.size() + 1);
+  double sxy = 0.0, sxx = 0.0, syy = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sxy += (rx[i] - mean) * (ry[i] - mean);
+    sxx += (rx[i] - mean) * (rx[i] - mean);
+    syy += (ry[i] - mean) * (ry[i] - mean);
+  }
+  return sxx > 0.0 && syy > 0.0 ? sxy / std::sqrt(sxx * syy) : 0.0;
+}
+
+void draw_objective_map(const std::string& path, const std::vector<HeldAction>& held) {
+  std::vector<double> a1s, a2s;
+  double rate_lo = 0.0, rate_hi = 0.0;
+  for (const auto& h : held) {
+    a1s.push_back(h.a1);
+    a2s.push_back(h.a2);
+    rate_lo = std::min(rate_lo, h.early_rate_p50);
+    rate_hi = std::max(rate_hi, h.early_rate_p50);
+  }
+  a1s = distinct_sorted(a1s);
+  a2s = distinct_sorted(a2s);
+  constexpr int kCell = 64, kLeft = 90, kTop = 60, kGap = 70;
+  const int grid_w = kCell * static_cast<int>(a2s.size()), grid_h = kCell * static_cast<int>(a1s.size());
+  cli::RgbImage image(2 * (kLeft + grid_w) + kGap, kTop + grid_h + 50, {245, 245, 245});
+  cli::draw_text(image, 8, 8, "Held actions: success % (green) and the median error-rate over the first 10 response steps (red: higher)",
+                 {30, 30, 30});
+  for (int panel = 0; panel < 2; ++panel) {
+    const int x0 = kLeft + panel * (kLeft + grid_w + kGap);
+    cli::draw_text(image, x0, kTop - 30, panel == 0 ? "success %" : "early error-rate per tick (minimised by the method)",
+                   {30, 30, 30});
+    for (const auto& h : held) {
+      // Rows: a1 from full throttle (top) to full brake (bottom); columns: a2 from left to right.
+      const auto row = static_cast<int>(a1s.end() - std::find(a1s.begin(), a1s.end(), h.a1)) - 1;
+      const auto col = static_cast<int>(std::find(a2s.begin(), a2s.end(), h.a2) - a2s.begin());
+      const int x = x0 + col * kCell, y = kTop + row * kCell;
+      const double value = panel == 0 ? h.success_pct : h.early_rate_p50;
+      const cli::Rgb fill = panel == 0 ? shade(value / 100.0, {40, 150, 60})
+                                       : shade(rate_hi > rate_lo ? (value - rate_lo) / (rate_hi - rate_lo) : 0.0, {210, 40, 40});
+      cli::fill_rect(image, x + 1, y + 1, kCell - 2, kCell - 2, fill);
+      char text[16];
+      std::snprintf(text, sizeof text, "%.0f", value);
+      cli::draw_text(image, x + 8, y + kCell / 2 - 4, text, {20, 20, 20}, 2);
+    }
+    for (std::size_t c = 0; c < a2s.size(); ++c) {
+      char label[16];
+      std::snprintf(label, sizeof label, "%.2g", a2s[c]);
+      cli::draw_text(image, x0 + static_cast<int>(c) * kCell + kCell / 2 - 8, kTop + grid_h + 6, label, {30, 30, 30});
+    }
+    for (std::size_t r = 0; r < a1s.size(); ++r) {
+      char label[16];
+      std::snprintf(label, sizeof label, "%.2g", a1s[a1s.size() - 1 - r]);
+      cli::draw_text(image, x0 - 30, kTop + static_cast<int>(r) * kCell + kCell / 2 - 4, label, {30, 30, 30});
+    }
+    cli::draw_text(image, x0, kTop + grid_h + 24, "a2: 0 full left .. 1 full right", {30, 30, 30});
+    cli::draw_text(image, x0 - kLeft + 4, kTop - 14, "a1: 1 throttle", {30, 30, 30});
+    cli::draw_text(image, x0 - kLeft + 4, kTop + grid_h - 2, "0 brake", {30, 30, 30});
+  }
+  cli::write_png(path, image);
+}
+
+}  // namespace erm::sim
