@@ -3,29 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <numeric>
 
 #include "runtime/cli/png_io.hpp"
 #include "runtime/cli/summary_stats.hpp"
 
 namespace erm::sim {
 namespace {
-
-// Mean ranks, 1-based: equal values share the mean of the ranks they span.
-std::vector<double> ranks(std::span<const double> v) {
-  std::vector<std::size_t> order(v.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
-  std::vector<double> r(v.size());
-  for (std::size_t i = 0; i < order.size();) {
-    std::size_t j = i;
-    while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
-    const double mean_rank = 0.5 * static_cast<double>(i + j) + 1.0;
-    for (std::size_t k = i; k <= j; ++k) r[order[k]] = mean_rank;
-    i = j + 1;
-  }
-  return r;
-}
 
 std::vector<double> distinct_sorted(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -46,6 +29,7 @@ std::vector<HeldAction> held_actions(const CampaignSummary& summary, const std::
   std::vector<HeldAction> out;
   for (std::size_t j = 0; j < summary.responders.size(); ++j) {
     HeldAction h;
+    h.responder = summary.responders[j];
     if (std::sscanf(summary.responders[j].c_str(), "hold:%lf:%lf", &h.a1, &h.a2) != 2) continue;
     h.success_pct = summary.average_pct[j];
     const auto rates = early_error_rates(records, summary.responders[j], -1);
@@ -55,17 +39,14 @@ std::vector<HeldAction> held_actions(const CampaignSummary& summary, const std::
   return out;
 }
 
-double spearman(std::span<const double> x, std::span<const double> y) {
-  if (x.size() != y.size() || x.size() < 3) return 0.0;
-  const auto rx = ranks(x), ry = ranks(y);
-  const double mean = 0.5 * static_cast<double>(x.size() + 1);
-  double sxy = 0.0, sxx = 0.0, syy = 0.0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    sxy += (rx[i] - mean) * (ry[i] - mean);
-    sxx += (rx[i] - mean) * (rx[i] - mean);
-    syy += (ry[i] - mean) * (ry[i] - mean);
-  }
-  return sxx > 0.0 && syy > 0.0 ? sxy / std::sqrt(sxx * syy) : 0.0;
+const HeldAction& objective_pick(const std::vector<HeldAction>& held) {
+  return *std::min_element(held.begin(), held.end(),
+                           [](const HeldAction& a, const HeldAction& b) { return a.early_rate_p50 < b.early_rate_p50; });
+}
+
+const HeldAction& most_successful(const std::vector<HeldAction>& held) {
+  return *std::max_element(held.begin(), held.end(),
+                           [](const HeldAction& a, const HeldAction& b) { return a.success_pct < b.success_pct; });
 }
 
 void draw_objective_map(const std::string& path, const std::vector<HeldAction>& held) {
@@ -81,13 +62,14 @@ void draw_objective_map(const std::string& path, const std::vector<HeldAction>& 
   a2s = distinct_sorted(a2s);
   constexpr int kCell = 64, kLeft = 90, kTop = 60, kGap = 70;
   const int grid_w = kCell * static_cast<int>(a2s.size()), grid_h = kCell * static_cast<int>(a1s.size());
-  cli::RgbImage image(2 * (kLeft + grid_w) + kGap, kTop + grid_h + 50, {245, 245, 245});
-  cli::draw_text(image, 8, 8, "Held actions: success % (green) and the median error-rate over the first 10 response steps (red: higher)",
+  cli::RgbImage image(std::max(2 * (kLeft + grid_w) + kGap, 840), kTop + grid_h + 50, {245, 245, 245});
+  cli::draw_text(image, 8, 8,
+                 "Held actions: success % (green) and median error-rate of the first 10 response steps (red: higher, the "
+                 "method seeks the lowest)",
                  {30, 30, 30});
   for (int panel = 0; panel < 2; ++panel) {
     const int x0 = kLeft + panel * (kLeft + grid_w + kGap);
-    cli::draw_text(image, x0, kTop - 30, panel == 0 ? "success %" : "early error-rate per tick (minimised by the method)",
-                   {30, 30, 30});
+    cli::draw_text(image, x0, kTop - 30, panel == 0 ? "success %" : "early error-rate per tick", {30, 30, 30});
     for (const auto& h : held) {
       // Rows: a1 from full throttle (top) to full brake (bottom); columns: a2 from left to right.
       const auto row = static_cast<int>(a1s.end() - std::find(a1s.begin(), a1s.end(), h.a1)) - 1;

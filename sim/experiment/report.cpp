@@ -127,15 +127,13 @@ void write_early_rate_table(std::ostream& out, const CampaignSummary& s, const s
         << quartiles(early_error_rates(records, r, 0)) << " |\n";
   }
   const auto held = held_actions(s, records);
-  if (held.size() < 3) return;
-  std::vector<double> success, rate;
-  for (const auto& h : held) {
-    success.push_back(h.success_pct);
-    rate.push_back(h.early_rate_p50);
-  }
-  out << "\nOver the " << held.size() << " held actions, Spearman's rank correlation of success % with the median early "
-      << "error-rate is " << std::setprecision(2) << spearman(success, rate)
-      << " (the method seeks the lowest rate, so it can find the actions that succeed only if this is negative).\n";
+  if (held.size() < 2) return;
+  const HeldAction& pick = objective_pick(held);
+  const HeldAction& best = most_successful(held);
+  out << "\nAmong the " << held.size() << " held actions the objective's pick (the lowest median early error-rate) is "
+      << pick.responder << ": rate " << std::setprecision(0) << pick.early_rate_p50 << ", success " << std::setprecision(1)
+      << pick.success_pct << " %; the most successful is " << best.responder << ": success " << best.success_pct
+      << " %, rate " << std::setprecision(0) << best.early_rate_p50 << ".\n";
 }
 
 }  // namespace
@@ -274,14 +272,8 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
     json.field("early_error_rate_p50", rates.empty() ? 0.0 : cli::quantile_sorted(rates, 0.5)).end_object();
   }
   json.end_object();
-  if (const auto held = held_actions(s, records); held.size() >= 3) {
-    std::vector<double> success, rate;
-    for (const auto& h : held) {
-      success.push_back(h.success_pct);
-      rate.push_back(h.early_rate_p50);
-    }
-    json.field("held_actions_spearman", spearman(success, rate));
-  }
+  if (const auto held = held_actions(s, records); !held.empty())
+    json.field("objective_pick", objective_pick(held).responder).field("most_successful_held", most_successful(held).responder);
   json.key("scenarios").begin_array();
   for (std::size_t i = 0; i < s.scenario_ids.size(); ++i) {
     json.begin_object().field("id", s.scenario_ids[i]);

@@ -96,7 +96,7 @@ check "experiment JSON records the typical actuators" grep -q '"steer_lag_s": 0.
   --thresholds "$work/thresholds.json" --actuators instant --json "$work/t1_instant.json" \
   --objective-map "$work/objective.png" >/dev/null 2>&1
 check "experiment runs a held action" grep -q '"responder": "hold:0:1"' "$work/t1_instant.json"
-check "three held actions give the correlation" grep -qE '"held_actions_spearman": -?[0-9]' "$work/t1_instant.json"
+check "held actions give the objective's pick" grep -qE '"objective_pick": "hold:' "$work/t1_instant.json"
 check "objective map written" test -s "$work/objective.png"
 expect_error 2 "objective-map: needs hold:A1:A2 responders, got 'bo'" -- "$sim_bin" experiment --suite "$work/one" \
   --model "$work/m.ermq" --thresholds "$work/thresholds.json" --responders bo --objective-map "$work/x.png"

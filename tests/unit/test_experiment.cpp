@@ -4,7 +4,6 @@
 
 #include <catch2/catch.hpp>
 
-#include <cmath>
 #include <sstream>
 #include <vector>
 
@@ -111,17 +110,7 @@ TEST_CASE("report: the error-rate early in the response, by outcome", "[experime
   CHECK(out.str().find("| hold | 25.0 | 10 (2–15), n = 3 | 20 (20–20), n = 1 | 2 (-2–6), n = 2 |") != std::string::npos);
 }
 
-TEST_CASE("objective study: Spearman's rank correlation against worked values", "[experiment]") {
-  // y's ranks with the tie 7, 7 at 3.5 each: 1, 2, 3.5, 5, 3.5; Pearson on the ranks = 8 / sqrt(10 * 9.5).
-  const std::vector<double> x = {1, 2, 3, 4, 5}, y = {5, 6, 7, 8, 7};
-  CHECK(sim::spearman(x, y) == Approx(8.0 / std::sqrt(95.0)).epsilon(1e-12));
-  const std::vector<double> falling = {9, 7, 5, 3, 1}, flat = {2, 2, 2, 2, 2};
-  CHECK(sim::spearman(x, falling) == Approx(-1.0));
-  CHECK(sim::spearman(x, flat) == 0.0);
-  CHECK(sim::spearman(std::vector<double>{1, 2}, std::vector<double>{2, 1}) == 0.0);
-}
-
-TEST_CASE("objective study: the held actions, their success and early rate, and the correlation line", "[experiment]") {
+TEST_CASE("objective study: the held actions, their success and early rate, the pick and the best", "[experiment]") {
   sim::CampaignConfig config;
   config.scenarios = {scenario(1)};
   config.responders = {"bo", "hold:0:0.5", "hold:0.5:0", "hold:1:1"};
@@ -135,7 +124,8 @@ TEST_CASE("objective study: the held actions, their success and early rate, and 
     r.response_errors = {100.0, 100.0 + rate, 100.0 + 2.0 * rate};
     return r;
   };
-  // The action that succeeds most has the highest rate: the correlation is +1.
+  // The lower the rate, the less the success: the objective picks hold:0:0.5 (rate 5, never
+  // succeeds); hold:1:1 (rate 40) always succeeds.
   const std::vector<sim::RunRecord> records = {run("bo", false, 0.0),          run("hold:0:0.5", false, 5.0),
                                                run("hold:0.5:0", true, 20.0),  run("hold:0.5:0", false, 20.0),
                                                run("hold:1:1", true, 40.0)};
@@ -150,8 +140,11 @@ TEST_CASE("objective study: the held actions, their success and early rate, and 
   std::ostringstream out;
   sim::write_markdown(out, config, summary, records);
   CHECK(out.str().find("| hold:0.5:0 | 50.0 | 20 (20–20), n = 2 |") != std::string::npos);
-  CHECK(out.str().find("Over the 3 held actions, Spearman's rank correlation of success % with the median early "
-                       "error-rate is 1.00") != std::string::npos);
+  CHECK(sim::objective_pick(held).responder == "hold:0:0.5");
+  CHECK(sim::most_successful(held).responder == "hold:1:1");
+  CHECK(out.str().find("Among the 3 held actions the objective's pick (the lowest median early error-rate) is "
+                       "hold:0:0.5: rate 5, success 0.0 %; the most successful is hold:1:1: success 100.0 %, rate 40.") !=
+        std::string::npos);
 }
 
 // Scenario 1's manual trigger is 9 m centre to centre, a bumper gap of about 4.1 m. Full brake
