@@ -110,9 +110,10 @@ void write_success_end_table(std::ostream& out, const std::vector<std::string>& 
 // "median (p25–p75), n" of a sorted sample, or "–".
 std::string quartiles(const std::vector<double>& sorted) {
   if (sorted.empty()) return "–";
+  // Whole numbers; + 0.0 turns a -0 into 0.
+  const auto at = [&](double q) { return std::round(cli::quantile_sorted(sorted, q)) + 0.0; };
   std::ostringstream s;
-  s << std::fixed << std::setprecision(0) << cli::quantile_sorted(sorted, 0.5) << " ("
-    << cli::quantile_sorted(sorted, 0.25) << "–" << cli::quantile_sorted(sorted, 0.75) << "), n = " << sorted.size();
+  s << std::fixed << std::setprecision(0) << at(0.5) << " (" << at(0.25) << "–" << at(0.75) << "), n = " << sorted.size();
   return s.str();
 }
 

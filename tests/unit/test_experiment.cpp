@@ -108,6 +108,11 @@ TEST_CASE("report: the error-rate early in the response, by outcome", "[experime
   // all {-6, 10, 20}: median 10, quartiles -6 + 0.5 * 16 = 2 and 10 + 0.5 * 10 = 15; failures
   // {-6, 10}: median 2, quartiles -6 + 0.25 * 16 = -2 and 6 (linear interpolation, as NumPy)
   CHECK(out.str().find("| hold | 25.0 | 10 (2–15), n = 3 | 20 (20–20), n = 1 | 2 (-2–6), n = 2 |") != std::string::npos);
+  // A rate of -0.25 per tick prints as 0, not -0.
+  const std::vector<sim::RunRecord> falling = {run(false, {10.0, 9.75, 9.5})};
+  std::ostringstream out_falling;
+  sim::write_markdown(out_falling, config, sim::summarise(config, falling), falling);
+  CHECK(out_falling.str().find("| hold | 0.0 | 0 (0–0), n = 1 | – | 0 (0–0), n = 1 |") != std::string::npos);
 }
 
 TEST_CASE("objective study: the held actions, their success and early rate, the pick and the best", "[experiment]") {
