@@ -46,6 +46,9 @@ early_rates() {
 average() {  # average NAME: Table 1's average row
   grep '^| \*\*average\*\*' "$work/$1.md"
 }
+average_of_one() {  # average_of_one NAME: the average of a one-responder campaign, e.g. 23.3
+  grep '^| \*\*average\*\*' "$work/$1.md" | tr -d '|* ' | sed 's/average//'
+}
 header() {  # header NAME: Table 1's header and rule
   sed -n '1,2p' "$work/$1.md"
 }
@@ -69,14 +72,14 @@ header() {  # header NAME: Table 1's header and rule
   header test1_instant
   average test1_instant
   echo
-  echo "Centred variant: $(average test1_instant_variant)"
+  echo "GP-UCB with centred targets (\`--centred-targets\`): $(average_of_one test1_instant_variant) %."
   echo
   echo "Test 2 (30 km/h, manual trigger at 9 m):"
   echo
   header test2_instant
   average test2_instant
   echo
-  echo "Centred variant: $(average test2_instant_variant)"
+  echo "GP-UCB with centred targets (\`--centred-targets\`): $(average_of_one test2_instant_variant) %."
   echo
   early_rates test2_instant
   echo
