@@ -11,7 +11,7 @@
 #      actuators, and in Test 1.
 # Then docs/report/objective.md with its maps in docs/report/images/ (the findings themselves
 # are in docs/report/findings.md).
-# usage: toolchain/objective-study.sh BIN_DIR      (about 25 min on the 2-core machine)
+# usage: toolchain/objective-study.sh BIN_DIR      (about 20 min on the 2-core machine)
 # With REPORT_ONLY=1 the campaigns are not re-run: the report is assembled from build/objective/.
 set -euo pipefail
 bin="$1"
