@@ -200,12 +200,12 @@ TEST_CASE("instant actuators: full lock and full braking within one tick") {
     VehicleModel(p).step(s, command);
     return s;
   };
-  const ActuatorCommand full_left{0.0, 0.0, 1.0}, full_brake{0.0, 1.0, 0.0};
-  CHECK(std::abs(after_one_tick(instant, full_left).steer_angle_rad) == Approx(instant.max_steer_angle_rad));
+  const ActuatorCommand full_right{0.0, 0.0, 1.0}, full_brake{0.0, 1.0, 0.0};
+  CHECK(std::abs(after_one_tick(instant, full_right).steer_angle_rad) == Approx(instant.max_steer_angle_rad));
   // Full deceleration from the end of the first substep on (its trapezoid averages 0 and full).
   CHECK(after_one_tick(instant, full_brake).speed_mps ==
         Approx(5.0 - instant.max_brake_decel_mps2 * (kControlPeriod_s - 0.5 * instant.physics_substep_s)));
-  CHECK(std::abs(after_one_tick(typical, full_left).steer_angle_rad) < 0.1 * typical.max_steer_angle_rad);
+  CHECK(std::abs(after_one_tick(typical, full_right).steer_angle_rad) < 0.1 * typical.max_steer_angle_rad);
   CHECK(after_one_tick(typical, full_brake).speed_mps > 5.0 - 0.5 * typical.max_brake_decel_mps2 * kControlPeriod_s);
 }
 
