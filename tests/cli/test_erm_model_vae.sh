@@ -71,6 +71,12 @@ check "profile figures" test -s "$work/profile/error_vs_distance.png" -a -s "$wo
 check "nominal errors of location A" test -s "$work/profile/nominal_errors_A.txt"
 check "profile.json has the int8 agreement" grep -qE '"same_decision_fraction": [0-9]' "$work/profile/profile.json"
 check "profile.json has a positive detail reference" grep -qE '"blur_3x3_median": [1-9]' "$work/profile/profile.json"
+"$sim_bin" error-profile --model "$work/m.safetensors" --scenarios "$work/one" --runs 1 --yaw-offset -10 \
+  --out-dir "$work/profile_yawed" 2>/dev/null
+check "profile.json has the turned view's error" grep -qE '"yaw_offset_deg": -10, "yawed_median": [1-9]' \
+  <<<"$(tr -d '\n ' <"$work/profile_yawed/profile.json" | sed 's/,/, /g; s/:/: /g')"
+expect_error 2 'yaw-offset: must be in \[-90, 0\) or \(0, 90\] degrees, got 0' -- "$sim_bin" error-profile \
+  --model "$work/m.safetensors" --scenarios "$work/one" --yaw-offset 0 --out-dir "$work/x"
 printf '{"locations": {"A": {"ule": "high"}}}\n' >"$work/bad_thresholds.json"
 expect_error 1 'bad_thresholds\.json.*locations\.A\.ule' -- "$sim_bin" error-profile --model "$work/m.safetensors" \
   --scenarios "$work/one" --thresholds "$work/bad_thresholds.json" --out-dir "$work/profile"

@@ -17,6 +17,10 @@
 // the error of its own 3 x 3 box blur), drawn per place and reported per location, so a reader
 // sees how much of the nominal e_t is fine detail a blurry reconstruction cannot keep.
 //
+// With --yaw-offset DEG each nominal frame is also rendered with the car turned DEG degrees
+// from its pose (left for positive DEG), as a steering response would show the camera, and
+// profile.json reports that error per location beside the nominal one.
+//
 // With --int8 BLOB the same frames also go through the int8 model, and profile.json reports
 // |e_int8 - e_float| / e_float over every frame and, with --thresholds, how often the detector
 // (METHOD.md section 4, per-location ULe) decides the same on both error series.
@@ -28,6 +32,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <numbers>
 
 #include "algorithms/detection/emergency_detector.hpp"
 #include "algorithms/int8/int8_vae.hpp"
@@ -63,12 +68,14 @@ struct Tick {
   double distance_m;  // along the lane, centre to centre
   double obstacle_error, nominal_error;
   double nominal_blur_error;  // the nominal frame's 3 x 3 box-blur error (its detail reference)
+  double nominal_yawed_error = 0.0;  // with --yaw-offset: the nominal view, the car turned
   double obstacle_error_int8 = 0.0, nominal_error_int8 = 0.0;  // with --int8
 };
 
 struct Models {
   vae::FloatVae* float_model;
   int8::Int8Vae* int8_model;  // may be null
+  double yaw_offset_rad = 0.0;  // 0: no turned view
 };
 
 struct Snapshot {  // the frames at the manual trigger distance, for the reconstructions picture
@@ -118,6 +125,12 @@ std::vector<Tick> profile_run(const sim::Scenario& scenario, std::uint64_t seed,
     if (models.int8_model != nullptr) {
       t.obstacle_error_int8 = models.int8_model->reconstruction_error(*frame).value();
       t.nominal_error_int8 = models.int8_model->reconstruction_error(*empty).value();
+    }
+    if (models.yaw_offset_rad != 0.0) {  // last: it re-renders `empty`
+      sim::Pose2 turned = episode.vehicle().pose;
+      turned.yaw_rad += models.yaw_offset_rad;
+      renderer.render(map, {}, turned, lighting, d.noise_seed, episode.tick(), *empty);
+      t.nominal_yawed_error = error_of(model, *empty);
     }
     ticks.push_back(t);
     (void)episode.step(autopilot.act(episode.vehicle()));
@@ -283,6 +296,8 @@ int error_profile_command(int argc, const char* const* argv) {
       .option("seed", "S", "seed of the scenario draws", "1")
       .option("thresholds", "FILE", "ULe per location (JSON, from toolchain/ship-model.sh), drawn if given")
       .option("int8", "BLOB", "also run the int8 model (.ermq) and report its agreement with the float one")
+      .option("yaw-offset", "DEG", "also the nominal view with the car turned DEG degrees (left if > 0),\n"
+              "as a steering response shows it; its error per location in profile.json")
       .required("out-dir", "DIR", "where the figures and files go")
       .flag("json", "print profile.json on stdout too");
   if (!args.parse(argc, argv, 2)) return 0;
@@ -296,13 +311,19 @@ int error_profile_command(int argc, const char* const* argv) {
   auto model = std::make_unique<vae::FloatVae>(model_io::read_vae(args.get("model")).value().parameters);
   std::unique_ptr<int8::Int8Vae> int8_model;
   if (args.given("int8")) int8_model = std::make_unique<int8::Int8Vae>(model_io::read_int8_model(args.get("int8")).value());
-  const Models models{model.get(), int8_model.get()};
+  double yaw_offset_deg = 0.0;
+  if (args.given("yaw-offset")) {
+    yaw_offset_deg = args.get_double("yaw-offset");
+    if (!(std::abs(yaw_offset_deg) > 0.0 && std::abs(yaw_offset_deg) <= 90.0))
+      throw cli::UsageError("--yaw-offset: must be in [-90, 0) or (0, 90] degrees, got " + args.get("yaw-offset"));
+  }
+  const Models models{model.get(), int8_model.get(), yaw_offset_deg * std::numbers::pi / 180.0};
   Int8Agreement agreement;
   sim::Renderer renderer{sim::CameraConfig{}};
   std::vector<Profile> profiles;
   std::vector<Snapshot> shots(suite.size());
   std::vector<const sim::Scenario*> order;
-  std::map<char, std::vector<double>> nominal_by_location, blur_by_location, statistic_by_location;
+  std::map<char, std::vector<double>> nominal_by_location, blur_by_location, yawed_by_location, statistic_by_location;
   cli::ProgressBar bar("error-profile", suite.size() * runs);
   for (std::size_t s = 0; s < suite.size(); ++s) {
     std::vector<std::vector<Tick>> scenario_runs;
@@ -312,6 +333,7 @@ int error_profile_command(int argc, const char* const* argv) {
       for (const auto& t : scenario_runs.back()) {
         nominal_by_location[suite[s].location].push_back(t.nominal_error);
         blur_by_location[suite[s].location].push_back(t.nominal_blur_error);
+        if (models.yaw_offset_rad != 0.0) yawed_by_location[suite[s].location].push_back(t.nominal_yawed_error);
         if (int8_model) {
           agreement.relative.push_back(std::abs(t.obstacle_error_int8 - t.obstacle_error) / t.obstacle_error);
           agreement.relative.push_back(std::abs(t.nominal_error_int8 - t.nominal_error) / t.nominal_error);
@@ -359,7 +381,10 @@ int error_profile_command(int argc, const char* const* argv) {
       json.key(std::string(1, location)).begin_object().field("n", static_cast<std::uint64_t>(summary.n))
           .field("median", summary.median).field("p99", summary.p99).field("max", summary.max)
           .field("detector_statistic_max", statistic.max)
-          .field("blur_3x3_median", cli::summarize(blur_by_location[location]).median).end_object();
+          .field("blur_3x3_median", cli::summarize(blur_by_location[location]).median);
+      if (models.yaw_offset_rad != 0.0)
+        json.field("yaw_offset_deg", yaw_offset_deg).field("yawed_median", cli::summarize(yawed_by_location[location]).median);
+      json.end_object();
     }
     json.end_object();
     if (int8_model) {
