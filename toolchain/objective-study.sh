@@ -47,7 +47,7 @@ average() {  # average NAME: Table 1's average row
   grep '^| \*\*average\*\*' "$work/$1.md"
 }
 average_of_one() {  # average_of_one NAME: the average of a one-responder campaign, e.g. 23.3
-  grep '^| \*\*average\*\*' "$work/$1.md" | tr -d '|* ' | sed 's/average//'
+  average "$1" | tr -d '|* ' | sed 's/average//'
 }
 header() {  # header NAME: Table 1's header and rule
   sed -n '1,2p' "$work/$1.md"

@@ -7,11 +7,11 @@
 #include "algorithms/bo/baseline_responders.hpp"
 
 namespace erm::bo {
-namespace {
 
-// "A1:A2" -> the action, both in [0, 1]; false for anything else.
-bool parse_action(const std::string& text, hal::Action& out) {
-  const char* begin = text.c_str();
+bool parse_held_action(const std::string& name, hal::Action& out) {
+  constexpr std::string_view kHold = "hold:";
+  if (!name.starts_with(kHold)) return false;
+  const char* begin = name.c_str() + kHold.size();
   char* end = nullptr;
   const double a1 = std::strtod(begin, &end);
   if (end == begin || *end != ':') return false;
@@ -23,8 +23,6 @@ bool parse_action(const std::string& text, hal::Action& out) {
   out = {a1, a2};
   return true;
 }
-
-}  // namespace
 
 std::unique_ptr<Responder> make_responder(const std::string& name, std::uint64_t seed,
                                           const ResponderConfig& bo_config) {
@@ -38,10 +36,7 @@ std::unique_ptr<Responder> make_responder(const std::string& name, std::uint64_t
   if (name == "random") return std::make_unique<RandomResponder>(seed);
   if (name == "none") return std::make_unique<NoActionResponder>();
   if (name == "brake") return std::make_unique<FixedActionResponder>(hal::kSafeAction, "brake");
-  constexpr std::string_view kHold = "hold:";
-  hal::Action held;
-  if (name.starts_with(kHold) && parse_action(name.substr(kHold.size()), held))
-    return std::make_unique<FixedActionResponder>(held, "hold");
+  if (hal::Action held; parse_held_action(name, held)) return std::make_unique<FixedActionResponder>(held, "hold");
   return nullptr;
 }
 

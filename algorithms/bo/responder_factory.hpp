@@ -11,10 +11,14 @@
 
 #include "algorithms/bo/gp_ucb_responder.hpp"
 #include "algorithms/bo/responder.hpp"
+#include "hal/types/action.hpp"
 
 namespace erm::bo {
 
 inline constexpr const char* kResponderNames = "bo, random, none, brake, hold:A1:A2";
+
+// "hold:A1:A2" -> the held action (both in [0, 1]); false for any other name.
+bool parse_held_action(const std::string& name, hal::Action& out);
 
 // nullptr for an unknown name or a `bo_config` that validate() refuses. `seed` seeds the
 // random responder and GP-UCB's random first action (it replaces bo_config.seed).

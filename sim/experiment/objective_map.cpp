@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "algorithms/bo/responder_factory.hpp"
 #include "runtime/cli/png_io.hpp"
 #include "runtime/cli/summary_stats.hpp"
 
@@ -28,9 +29,12 @@ cli::Rgb shade(double t, cli::Rgb full) {
 std::vector<HeldAction> held_actions(const CampaignSummary& summary, const std::vector<RunRecord>& records) {
   std::vector<HeldAction> out;
   for (std::size_t j = 0; j < summary.responders.size(); ++j) {
+    hal::Action action;
+    if (!bo::parse_held_action(summary.responders[j], action)) continue;
     HeldAction h;
     h.responder = summary.responders[j];
-    if (std::sscanf(summary.responders[j].c_str(), "hold:%lf:%lf", &h.a1, &h.a2) != 2) continue;
+    h.a1 = action.a1;
+    h.a2 = action.a2;
     h.success_pct = summary.average_pct[j];
     const auto rates = early_error_rates(records, summary.responders[j], -1);
     h.early_rate_p50 = rates.empty() ? 0.0 : cli::quantile_sorted(rates, 0.5);
