@@ -96,7 +96,9 @@ Episode::Episode(const TownMap& map, const EpisodeSetup& setup, const VehiclePar
 Episode::Episode(const TownMap& map, const NominalStart& start, const VehicleParams& vehicle)
     : map_(&map), model_(vehicle), lane_(start.lane), target_speed_mps_(start.speed_mps),
       duration_s_(start.duration_s) {
-  state_.pose = map.road().lane_pose(start.loop_fraction * map.road().length_m(), start.lane);
+  const Pose2 on_lane = map.road().lane_pose(start.loop_fraction * map.road().length_m(), start.lane);
+  const Vec2 displaced = on_lane.to_world({0.0, start.lateral_offset_m});
+  state_.pose = {displaced.x, displaced.y, wrap_angle(on_lane.yaw_rad + start.heading_offset_rad)};
   state_.speed_mps = start.speed_mps;
   state_.throttle = cruise_throttle(vehicle, state_.speed_mps);
   series_.reserve(static_cast<std::size_t>(std::ceil(duration_s_ / kControlPeriod_s)) + 1);

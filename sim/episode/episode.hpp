@@ -99,12 +99,16 @@ struct StepResult {
   bool off_road = false;
 };
 
-// An obstacle-free drive (nominal data, the hour test).
+// An obstacle-free drive (nominal data, the hour test). The car may start displaced from the
+// lane centre and turned from the lane's heading, as after a disturbance: the autopilot then
+// brings it back, and the drive shows the views of that recovery (dataset --heading-offset-deg).
 struct NominalStart {
   double loop_fraction = 0.0;  // [0, 1): rear axle on the lane centre beside s = fraction * L
   Lane lane = Lane::forward;
   double speed_mps = 0.0;
   double duration_s = 0.0;
+  double lateral_offset_m = 0.0;    // to the car's left of the lane centre
+  double heading_offset_rad = 0.0;  // counter-clockwise (left) from the lane's heading
 };
 
 class Episode {

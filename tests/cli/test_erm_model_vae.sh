@@ -48,6 +48,18 @@ check "card after resume" grep -q '"epochs": 2' "$work/m.card.json"
 expect_error 2 'epochs: 2 are already done' -- "$model_bin" train --dataset "$work/ds.bin" --out "$work/m2.safetensors" \
   --epochs 2 --batch 8 --resume "$work/m.ckpt.safetensors"
 
+# Fine-tuning from a model (no Adam state): numbering continues from its erm.epochs (2).
+"$model_bin" train --dataset "$work/ds.bin" --out "$work/tuned.safetensors" --epochs 3 --batch 8 \
+  --validation 0.25 --init "$work/m.safetensors" 2>"$work/init.log"
+check "init runs epoch 3 only" grep -q 'epochs 3\.\.3' "$work/init.log"
+check "card names the initial model" grep -q '"init_model": ".*m\.safetensors"' "$work/tuned.card.json"
+check "card after init" grep -q '"epochs": 3' "$work/tuned.card.json"
+check "fine-tuning changed the weights" bash -c "! cmp -s '$work/m.safetensors' '$work/tuned.safetensors'"
+expect_error 2 'epochs: 2 are already done' -- "$model_bin" train --dataset "$work/ds.bin" --out "$work/m3.safetensors" \
+  --epochs 2 --batch 8 --init "$work/m.safetensors"
+expect_error 2 'init: not with --resume' -- "$model_bin" train --dataset "$work/ds.bin" --out "$work/m3.safetensors" \
+  --epochs 4 --batch 8 --init "$work/m.safetensors" --resume "$work/m.ckpt.safetensors"
+
 # Inference on a rendered camera frame.
 "$sim_bin" render --scenario "$scenarios/scenario_1.json" --out "$work/frame.png" >/dev/null
 out=$("$model_bin" infer --model "$work/m.safetensors" --image "$work/frame.png" --out "$work/recon.png" --json)

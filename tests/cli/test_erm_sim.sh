@@ -43,6 +43,18 @@ check "dataset size: header + 40 records" test "$(stat -c %s "$work/nominal.ermd
 check "dataset repeats for a seed" cmp -s "$work/nominal.ermds" "$work/again.ermds"
 "$bin" dataset --frames 40 --seed 3 --out "$work/other.ermds" 2>/dev/null >/dev/null
 check "another seed, other routes, lighting and noise" bash -c "! cmp -s '$work/nominal.ermds' '$work/other.ermds'"
+# Perturbed starts: zero offsets are the plain dataset, byte for byte (old files stay
+# reproducible); turned starts change the views; out-of-range offsets are refused by name.
+"$bin" dataset --frames 40 --seed 2 --heading-offset-deg 0 --lateral-offset-m 0 --out "$work/zero.ermds" 2>/dev/null >/dev/null
+check "zero offsets: the plain dataset" cmp -s "$work/nominal.ermds" "$work/zero.ermds"
+check "perturbed dataset" "$bin" dataset --frames 40 --seed 2 --drive-s 1 --heading-offset-deg 30 \
+  --lateral-offset-m 1.5 --perturbed-share 1 --out "$work/turned.ermds"
+"$bin" dataset --frames 40 --seed 2 --drive-s 1 --out "$work/straight.ermds" 2>/dev/null >/dev/null
+check "perturbed starts change the frames" bash -c "! cmp -s '$work/straight.ermds' '$work/turned.ermds'"
+err=$("$bin" dataset --frames 40 --heading-offset-deg 95 --out "$work/x.ermds" 2>&1 >/dev/null); status=$?
+check "heading offset out of range: exit 2, named" bash -c "[ $status -eq 2 ] && grep -q -- '--heading-offset-deg' <<<'$err'"
+err=$("$bin" dataset --frames 40 --perturbed-share 1.5 --out "$work/x.ermds" 2>&1 >/dev/null); status=$?
+check "perturbed share out of range: exit 2, named" bash -c "[ $status -eq 2 ] && grep -q -- '--perturbed-share' <<<'$err'"
 check "plot" "$bin" plot --file "$scenarios/scenario_6.json" --responder random --seed 4 --out "$work/plot.png"
 check "plot is a PNG" bash -c "head -c 8 '$work/plot.png' | od -An -tx1 | grep -q '89 50 4e 47 0d 0a 1a 0a'"
 # The lighting sensitivity study's suite: the same scenarios with only the four lighting

@@ -9,10 +9,12 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <iostream>
 #include <limits>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "hal/types/image.hpp"
@@ -236,6 +238,36 @@ TEST_CASE("the autopilot returns to its lane after a lane change without leaving
   CHECK(left_the_road >= 5);
 }
 
+TEST_CASE("a nominal drive may start displaced and turned; the autopilot brings it back") {
+  constexpr double kDegree = std::numbers::pi / 180.0;
+  // Displaced and turned towards the other lane, where there is room for the recovery (towards
+  // the kerb, 0.85 m from the footprint, such a start may strike it: that is the physics).
+  for (const auto& [lane, lateral_m, heading_deg] : {std::tuple{Lane::forward, 0.8, 20.0}, std::tuple{Lane::backward, 0.5, 25.0}}) {
+    INFO((lane == Lane::forward ? "forward" : "backward") << ", turned " << heading_deg << " degrees");
+    const NominalStart start{.loop_fraction = 0.2, .lane = lane, .speed_mps = 20.0 / 3.6, .duration_s = 10.0,
+                             .lateral_offset_m = lateral_m, .heading_offset_rad = heading_deg * kDegree};
+    Episode episode(town(), start);
+    // The start pose, against the lane pose computed here from the loop's own geometry.
+    const Pose2 on_lane = town().road().lane_pose(0.2 * town().road().length_m(), lane);
+    const Pose2 pose = episode.vehicle().pose;
+    const Vec2 left_of_lane = unit_at(on_lane.yaw_rad + std::numbers::pi / 2.0);
+    CHECK(dot(pose.position() - on_lane.position(), left_of_lane) == Approx(lateral_m).margin(1e-9));
+    CHECK(dot(pose.position() - on_lane.position(), on_lane.heading()) == Approx(0.0).margin(1e-9));
+    CHECK(wrap_angle(pose.yaw_rad - on_lane.yaw_rad) == Approx(heading_deg * kDegree).margin(1e-9));
+
+    Autopilot autopilot(town().road(), episode.model().params(), lane, start.speed_mps);
+    while (!episode.done()) (void)episode.step(autopilot.act(episode.vehicle()));
+    REQUIRE(episode.outcome().end == EndReason::elapsed);
+    CHECK(!episode.outcome().first_kerb_strike_tick);
+    // Back within the nominal tracking bound (0.3 m, the hour test's) in the last 5 s.
+    double late_error_m = 0.0;
+    for (const TickRecord& r : episode.series())
+      if (r.tick > 100) late_error_m = std::max(late_error_m, std::abs(r.lane_error_m));
+    CHECK(late_error_m < 0.3);
+    CHECK(std::abs(episode.series().front().lane_error_m) > 0.4);  // the control: it did start off the lane
+  }
+}
+
 TEST_CASE("same scenario, draw and controller: byte-identical time series") {
   const Scenario& scenario = suite()[5];
   const ScenarioDraw d = draw(scenario, 11, 2);
@@ -368,7 +400,7 @@ TEST_CASE("an episode step allocates nothing after start-up, with and without th
     REQUIRE(steps > 100);
   }
   SECTION("a nominal drive") {
-    Episode episode(town(), NominalStart{0.3, Lane::backward, 30.0 / 3.6, 30.0});
+    Episode episode(town(), NominalStart{.loop_fraction = 0.3, .lane = Lane::backward, .speed_mps = 30.0 / 3.6, .duration_s = 30.0});
     Autopilot autopilot(town().road(), episode.model().params(), Lane::backward, 30.0 / 3.6);
     erm::test::AllocationScope scope;
     while (!episode.done()) (void)episode.step(autopilot.act(episode.vehicle()));

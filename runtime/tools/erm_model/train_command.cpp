@@ -1,11 +1,14 @@
 // erm-model train: trains the VAE (METHOD.md section 3) on a nominal-driving dataset from
 // erm-sim dataset, writes the model (safetensors, the PyTorch port's names), a checkpoint
-// after every epoch (model + Adam state, for --resume) and a model card (JSON).
+// after every epoch (model + Adam state, for --resume) and a model card (JSON). --init starts
+// from a trained model's weights with a fresh Adam state: fine-tuning a model that has no
+// checkpoint (the shipped one), e.g. on a dataset with new views.
 //
 // Validation frames are the dataset's last --validation fraction: a contiguous tail, i.e.
 // whole drives the training never saw, not frames interleaved with their neighbours.
 
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -67,6 +70,7 @@ void write_card(const std::string& path, const cli::Args& args, const sim::Datas
       .field("kl_tolerance", config.kl_tolerance)
       .field("seed", config.seed)
       .field("threads", static_cast<std::uint64_t>(config.threads));
+  if (args.given("init")) json.field("init_model", args.get("init"));
   if (!history.empty()) {
     const auto& v = history.back().validation;
     json.field("final_validation_mse", v.mean);
@@ -93,7 +97,7 @@ int train_command(int argc, const char* const* argv) {
                  "progress bar per epoch and the validation error e_t (0-255 MSE) after each.");
   args.required("dataset", "FILE", "frames from erm-sim dataset")
       .required("out", "MODEL", "the trained model, .safetensors (the PyTorch port's names)")
-      .option("epochs", "N", "epochs in all (with --resume: including those already done)", "10")
+      .option("epochs", "N", "epochs in all (with --resume or --init: including those already done)", "10")
       .option("batch", "B", "images per Adam step", "32")
       .option("lr", "RATE", "Adam's learning rate", "0.001")
       .option("kl-weight", "W", "weight of the KL term", "1")
@@ -103,6 +107,7 @@ int train_command(int argc, const char* const* argv) {
       .option("max-frames", "N", "use only the dataset's first N frames (0: all)", "0")
       .option("threads", "T", "threads sharing each batch", "2")
       .option("resume", "CHECKPOINT", "continue from a checkpoint of an earlier run")
+      .option("init", "MODEL", "start from a trained model's weights, with a fresh Adam state")
       .option("checkpoint", "FILE", "checkpoint written after every epoch (default: MODEL with .ckpt.safetensors)")
       .option("card", "FILE", "model card (default: MODEL with .card.json)")
       .option("revision", "REV", "source revision recorded in the card (e.g. git rev-parse HEAD)", "unknown")
@@ -144,7 +149,22 @@ int train_command(int argc, const char* const* argv) {
   std::vector<float> params(vae::kParameterCount);
   int first_epoch = 0;
   model_io::VaeCheckpoint resumed;
-  if (args.given("resume")) {
+  if (args.given("resume") && args.given("init")) throw cli::UsageError("--init: not with --resume");
+  if (args.given("init")) {
+    model_io::VaeFile init = model_io::read_vae(args.get("init")).value();
+    params = std::move(init.parameters);
+    // The epochs it was trained for, when it says (ours do): numbering continues from there.
+    if (const auto found = init.metadata.find("erm.epochs"); found != init.metadata.end()) {
+      const std::string& text = found->second;
+      char* end = nullptr;
+      const long done = std::strtol(text.c_str(), &end, 10);
+      if (end == text.c_str() || *end != '\0' || done < 0 || done > 100'000)
+        throw cli::InputError(args.get("init") + ": metadata erm.epochs: not an epoch count, got '" + text + "'");
+      first_epoch = static_cast<int>(done);
+    }
+    if (first_epoch >= epochs)
+      throw cli::UsageError("--epochs: " + std::to_string(epochs) + " are already done in " + args.get("init"));
+  } else if (args.given("resume")) {
     resumed = model_io::read_vae_checkpoint(args.get("resume")).value();
     params = resumed.model.parameters;
     first_epoch = resumed.epochs_done;

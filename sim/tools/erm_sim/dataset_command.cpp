@@ -2,8 +2,15 @@
 // segments of a fixed length, each from a random point of the loop, in a random direction, at
 // 20 or 30 km/h, under random lighting (the scenarios' nominal ranges), with camera noise;
 // every tick's frame is written to a dataset file (sim/dataset/dataset_file.hpp).
+//
+// With --heading-offset-deg or --lateral-offset-m, a share of the drives starts turned from the
+// lane's heading and displaced from its centre, as after a disturbance, and the autopilot brings
+// the car back: the data then also holds views at an angle to the lane, which lane-following on
+// a loop without junctions never shows (CARLA's junctions gave the paper's VAE such views).
+// Without them, the random draws and so the files are the same as before these options existed.
 
 #include <iostream>
+#include <numbers>
 
 #include "hal/base/split_mix.hpp"
 #include "runtime/cli/args.hpp"
@@ -30,12 +37,26 @@ int dataset_command(int argc, const char* const* argv) {
   args.required("frames", "N", "frames to write (72000 = one simulated hour at 20 Hz)")
       .required("out", "FILE", "dataset file (format: sim/dataset/dataset_file.hpp)")
       .option("seed", "S", "seed of routes, lighting and noise", "1")
-      .option("drive-s", "T", "length of each drive segment, s", "30");
+      .option("drive-s", "T", "length of each drive segment, s", "30")
+      .option("heading-offset-deg", "H", "perturbed drives start turned by up to H degrees from the lane", "0")
+      .option("lateral-offset-m", "M", "perturbed drives start displaced by up to M m from the lane centre", "0")
+      .option("perturbed-share", "P", "share of the drives that start perturbed (with H or M > 0)", "0.5");
   if (!args.parse(argc, argv, 2)) return 0;
   const auto frames = static_cast<std::uint64_t>(args.get_int("frames", 1, 100'000'000));
   const auto seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
   const double drive_s = args.get_double("drive-s");
   if (!(drive_s >= 1.0 && drive_s <= 3600.0)) throw cli::UsageError("--drive-s: must be in [1, 3600], got " + args.get("drive-s"));
+
+  const double heading_offset_deg = args.get_double("heading-offset-deg");
+  if (!(heading_offset_deg >= 0.0 && heading_offset_deg <= 90.0))
+    throw cli::UsageError("--heading-offset-deg: must be in [0, 90], got " + args.get("heading-offset-deg"));
+  const double lateral_offset_m = args.get_double("lateral-offset-m");
+  if (!(lateral_offset_m >= 0.0 && lateral_offset_m <= 3.0))
+    throw cli::UsageError("--lateral-offset-m: must be in [0, 3], got " + args.get("lateral-offset-m"));
+  const double perturbed_share = args.get_double("perturbed-share");
+  if (!(perturbed_share >= 0.0 && perturbed_share <= 1.0))
+    throw cli::UsageError("--perturbed-share: must be in [0, 1], got " + args.get("perturbed-share"));
+  const bool perturb = heading_offset_deg > 0.0 || lateral_offset_m > 0.0;
 
   const sim::TownMap& map = sim::nominal_town();
   const sim::VehicleParams vehicle;
@@ -47,7 +68,12 @@ int dataset_command(int argc, const char* const* argv) {
   while (writer.frames() < frames) {
     const sim::Lane lane = rng.uniform() < 0.5 ? sim::Lane::forward : sim::Lane::backward;
     const double speed_mps = (rng.uniform() < 0.5 ? 20.0 : 30.0) / 3.6;
-    sim::Episode episode(map, sim::NominalStart{rng.uniform(), lane, speed_mps, drive_s}, vehicle);
+    sim::NominalStart start{.loop_fraction = rng.uniform(), .lane = lane, .speed_mps = speed_mps, .duration_s = drive_s};
+    if (perturb && rng.uniform() < perturbed_share) {
+      start.heading_offset_rad = uniform_in(rng, -heading_offset_deg, heading_offset_deg) * std::numbers::pi / 180.0;
+      start.lateral_offset_m = uniform_in(rng, -lateral_offset_m, lateral_offset_m);
+    }
+    sim::Episode episode(map, start, vehicle);
     sim::Autopilot autopilot(map.road(), vehicle, lane, speed_mps);
     const double elevation = uniform_in(rng, 15.0, 75.0), azimuth = uniform_in(rng, 0.0, 360.0);
     const double brightness = uniform_in(rng, 0.8, 1.2), haze = uniform_in(rng, 0.0, 0.2);
