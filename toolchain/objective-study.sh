@@ -38,10 +38,12 @@ run grid_test2_instant --speed 30 --reps 10 --responders "$grid" --actuators ins
 run grid_test1 --speed 20 --reps 10 --responders "$grid" --objective-map "$images/objective_test1.png"
 fi
 
-# The early error-rate table of a campaign's Markdown, and its line on the held actions.
+# The early error-rate table of a campaign's Markdown, its line on the held actions and their
+# comparison with the pick in the same draws (each block: a heading line, a table, a blank line).
 early_rates() {
-  awk '/^The error-rate early in the response/ { on = 1 } on { print } on && /^\|/ { table = 1 }
-       on && table && /^$/ { on = 0 } /^Among the .* held actions/ { print }' "$work/$1.md"
+  awk '/^The error-rate early in the response|^In the same draws/ { on = 1; table = 0 }
+       on { print } on && /^\|/ { table = 1 } on && table && /^$/ { on = 0 }
+       /^Among the .* held actions/ { print; print "" }' "$work/$1.md"
 }
 average() {  # average NAME: Table 1's average row
   grep '^| \*\*average\*\*' "$work/$1.md"

@@ -53,6 +53,28 @@ const HeldAction& most_successful(const std::vector<HeldAction>& held) {
                            [](const HeldAction& a, const HeldAction& b) { return a.success_pct < b.success_pct; });
 }
 
+PairedWithPick compare_in_same_draws(const std::vector<RunRecord>& records, const std::string& held,
+                                     const std::string& pick) {
+  PairedWithPick out;
+  for (const RunRecord& h : records) {
+    double held_rate = 0.0;
+    if (h.responder != held || !early_error_rate(h, held_rate)) continue;
+    for (const RunRecord& p : records) {
+      double pick_rate = 0.0;
+      if (p.responder != pick || p.scenario_id != h.scenario_id || p.replication != h.replication ||
+          !early_error_rate(p, pick_rate))
+        continue;
+      const bool below = held_rate < pick_rate;
+      ++out.draws;
+      out.below += below ? 1 : 0;
+      out.successes += h.success ? 1 : 0;
+      out.successes_below += h.success && below ? 1 : 0;
+      break;
+    }
+  }
+  return out;
+}
+
 void draw_objective_map(const std::string& path, const std::vector<HeldAction>& held) {
   std::vector<double> a1s, a2s;
   double rate_lo = 0.0, rate_hi = 0.0;

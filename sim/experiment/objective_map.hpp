@@ -29,6 +29,17 @@ std::vector<HeldAction> held_actions(const CampaignSummary& summary, const std::
 const HeldAction& objective_pick(const std::vector<HeldAction>& held);
 const HeldAction& most_successful(const std::vector<HeldAction>& held);
 
+// Paired by draw: `held`'s runs against `pick`'s with the same scenario and replication (the
+// same obstacle placement, lighting and camera noise: the draw depends on the seed and the
+// replication, not on the responder). draws: pairs where both runs have an early rate; below:
+// those where `held`'s rate is lower; successes, successes_below: the same over `held`'s
+// successful runs.
+struct PairedWithPick {
+  int draws = 0, below = 0, successes = 0, successes_below = 0;
+};
+PairedWithPick compare_in_same_draws(const std::vector<RunRecord>& records, const std::string& held,
+                                     const std::string& pick);
+
 // Two panels over the action square: success % and the median early error-rate per held action.
 void draw_objective_map(const std::string& path, const std::vector<HeldAction>& held);
 

@@ -117,6 +117,24 @@ std::string quartiles(const std::vector<double>& sorted) {
   return s.str();
 }
 
+// The medians above compare different draws' mixtures; this compares like with like: for each
+// held action that succeeded somewhere, in how many of the draws (scenario and replication) it
+// shares with the pick its early rate was below the pick's, over all of them and over its
+// successes. The method can only be led to an action whose rate is lower in the same draw.
+void write_paired_table(std::ostream& out, const std::vector<HeldAction>& held, const HeldAction& pick,
+                        const std::vector<RunRecord>& records) {
+  out << "\nIn the same draws (scenario and replication), how often each held action that succeeded showed a lower "
+         "early error-rate than the pick (" << pick.responder << "):\n\n"
+         "| held action | success % | shared draws | rate below the pick's | its successes | of them below the pick's |\n"
+         "|---|---|---|---|---|---|\n";
+  for (const HeldAction& h : held) {
+    if (h.success_pct <= 0.0 || h.responder == pick.responder) continue;
+    const PairedWithPick p = compare_in_same_draws(records, h.responder, pick.responder);
+    out << "| " << h.responder << " | " << std::fixed << std::setprecision(1) << h.success_pct << " | " << p.draws
+        << " | " << p.below << " | " << p.successes << " | " << p.successes_below << " |\n";
+  }
+}
+
 void write_early_rate_table(std::ostream& out, const CampaignSummary& s, const std::vector<RunRecord>& records) {
   out << "The error-rate early in the response (mean over its first " << kEarlySteps
       << " steps, per tick; median (25–75 %), runs), by outcome:\n\n"
@@ -135,17 +153,24 @@ void write_early_rate_table(std::ostream& out, const CampaignSummary& s, const s
       << pick.responder << ": rate " << std::setprecision(0) << pick.early_rate_p50 << ", success " << std::setprecision(1)
       << pick.success_pct << " %; the most successful is " << best.responder << ": success " << best.success_pct
       << " %, rate " << std::setprecision(0) << best.early_rate_p50 << ".\n";
+  write_paired_table(out, held, pick, records);
 }
 
 }  // namespace
 
+bool early_error_rate(const RunRecord& record, double& rate) {
+  if (record.response_errors.size() < 3) return false;
+  const std::size_t k = std::min(kEarlySteps, record.response_errors.size());
+  rate = (record.response_errors[k - 1] - record.response_errors[0]) / static_cast<double>(k - 1);
+  return true;
+}
+
 std::vector<double> early_error_rates(const std::vector<RunRecord>& records, const std::string& responder, int outcome) {
   std::vector<double> out;
   for (const auto& r : records) {
-    if (r.responder != responder || r.response_errors.size() < 3) continue;
+    if (r.responder != responder) continue;
     if (outcome >= 0 && r.success != (outcome == 1)) continue;
-    const std::size_t k = std::min(kEarlySteps, r.response_errors.size());
-    out.push_back((r.response_errors[k - 1] - r.response_errors[0]) / static_cast<double>(k - 1));
+    if (double rate = 0.0; early_error_rate(r, rate)) out.push_back(rate);
   }
   std::sort(out.begin(), out.end());
   return out;
@@ -273,8 +298,18 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
     json.field("early_error_rate_p50", rates.empty() ? 0.0 : cli::quantile_sorted(rates, 0.5)).end_object();
   }
   json.end_object();
-  if (const auto held = held_actions(s, records); !held.empty())
-    json.field("objective_pick", objective_pick(held).responder).field("most_successful_held", most_successful(held).responder);
+  if (const auto held = held_actions(s, records); !held.empty()) {
+    const HeldAction& pick = objective_pick(held);
+    json.field("objective_pick", pick.responder).field("most_successful_held", most_successful(held).responder);
+    json.key("paired_with_pick").begin_array();
+    for (const HeldAction& h : held) {
+      if (h.responder == pick.responder) continue;
+      const PairedWithPick p = compare_in_same_draws(records, h.responder, pick.responder);
+      json.begin_object().field("responder", h.responder).field("shared_draws", p.draws).field("rate_below_pick", p.below)
+          .field("successes", p.successes).field("successes_below_pick", p.successes_below).end_object();
+    }
+    json.end_array();
+  }
   json.key("scenarios").begin_array();
   for (std::size_t i = 0; i < s.scenario_ids.size(); ++i) {
     json.begin_object().field("id", s.scenario_ids[i]);

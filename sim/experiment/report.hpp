@@ -33,6 +33,8 @@ CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRec
 // 0 failures only, -1 both. METHOD.md section 5 minimises the rate, so if the runs that succeed
 // show the higher rate, the objective points away from what avoids the obstacle.
 inline constexpr std::size_t kEarlySteps = 10;
+// One run's early rate, or false when its response was shorter than 3 steps.
+bool early_error_rate(const RunRecord& record, double& rate);
 std::vector<double> early_error_rates(const std::vector<RunRecord>& records, const std::string& responder, int outcome);
 
 void print_table(std::ostream& out, const CampaignConfig& config, const CampaignSummary& summary,

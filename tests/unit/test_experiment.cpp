@@ -152,6 +152,50 @@ TEST_CASE("objective study: the held actions, their success and early rate, the 
         std::string::npos);
 }
 
+TEST_CASE("objective study: held actions against the pick in the same draws", "[experiment]") {
+  sim::CampaignConfig config;
+  config.scenarios = {scenario(1)};
+  config.responders = {"hold:0:0.5", "hold:0:0"};
+  config.speed_kmh = 30.0;
+  const auto run = [](const char* responder, std::uint32_t replication, bool success, double rate) {
+    sim::RunRecord r;
+    r.scenario_id = 1;
+    r.responder = responder;
+    r.replication = replication;
+    r.success = success;
+    r.end = success ? "elapsed" : "collision";
+    r.response_errors = {100.0, 100.0 + rate, 100.0 + 2.0 * rate};
+    return r;
+  };
+  // The pick, hold:0:0.5 (median rate 10), never succeeds. hold:0:0 succeeds in draws 0 and 1 at
+  // rates 10 and 20, against the pick's 5 and 30 there: below it once (draw 1). Draw 2 fails at
+  // 50 (pick 10). Draw 3 has no pick run and draw 4's pick response is too short: unpaired.
+  sim::RunRecord too_short = run("hold:0:0.5", 4, false, 1.0);
+  too_short.response_errors.resize(2);
+  const std::vector<sim::RunRecord> records = {
+      run("hold:0:0.5", 0, false, 5.0), run("hold:0:0.5", 1, false, 30.0), run("hold:0:0.5", 2, false, 10.0), too_short,
+      run("hold:0:0", 0, true, 10.0),   run("hold:0:0", 1, true, 20.0),    run("hold:0:0", 2, false, 50.0),
+      run("hold:0:0", 3, true, 1.0),    run("hold:0:0", 4, true, 1.0)};
+  const sim::PairedWithPick paired = sim::compare_in_same_draws(records, "hold:0:0", "hold:0:0.5");
+  CHECK(paired.draws == 3);
+  CHECK(paired.below == 1);
+  CHECK(paired.successes == 2);
+  CHECK(paired.successes_below == 1);
+
+  const auto summary = sim::summarise(config, records);
+  std::ostringstream md, json;
+  sim::write_markdown(md, config, summary, records);
+  CHECK(md.str().find("lower early error-rate than the pick (hold:0:0.5)") != std::string::npos);
+  CHECK(md.str().find("| hold:0:0 | 80.0 | 3 | 1 | 2 | 1 |") != std::string::npos);
+  sim::write_json(json, config, summary, records, 1.0);
+  const std::string text = json.str();
+  const std::size_t entry = text.find("\"paired_with_pick\"");
+  REQUIRE(entry != std::string::npos);
+  for (const char* field : {"\"responder\": \"hold:0:0\"", "\"shared_draws\": 3", "\"rate_below_pick\": 1",
+                            "\"successes\": 2", "\"successes_below_pick\": 1"})
+    CHECK(text.find(field, entry) != std::string::npos);
+}
+
 // Scenario 1's manual trigger is 9 m centre to centre, a bumper gap of about 4.1 m. Full brake
 // needs v * 0.2 s (the brake lag) + v^2 / (2 * 8 m/s^2): 3.0 m from 20 km/h, so the car stops
 // short within the 30 response ticks; the autopilot then drives on (METHOD.md: control goes
