@@ -42,8 +42,8 @@ fi
 # comparison with the pick in the same draws (each block: a heading line, a table, a blank line).
 early_rates() {
   awk '/^The error-rate early in the response|^In the same draws/ { on = 1; table = 0 }
-       on { print } on && /^\|/ { table = 1 } on && table && /^$/ { on = 0 }
-       /^Among the .* held actions/ { print; print "" }' "$work/$1.md"
+       on && table && /^$/ { on = 0; next } on { print } on && /^\|/ { table = 1 }
+       /^Among the .* held actions/ { print ""; print; print "" }' "$work/$1.md"
 }
 average() {  # average NAME: Table 1's average row
   grep '^| \*\*average\*\*' "$work/$1.md"
