@@ -57,14 +57,13 @@ PairedWithPick compare_in_same_draws(const std::vector<RunRecord>& records, cons
                                      const std::string& pick) {
   PairedWithPick out;
   for (const RunRecord& h : records) {
-    double held_rate = 0.0;
-    if (h.responder != held || !early_error_rate(h, held_rate)) continue;
+    const auto held_rate = h.responder == held ? early_error_rate(h) : std::nullopt;
+    if (!held_rate) continue;
     for (const RunRecord& p : records) {
-      double pick_rate = 0.0;
-      if (p.responder != pick || p.scenario_id != h.scenario_id || p.replication != h.replication ||
-          !early_error_rate(p, pick_rate))
-        continue;
-      const bool below = held_rate < pick_rate;
+      if (p.responder != pick || p.scenario_id != h.scenario_id || p.replication != h.replication) continue;
+      const auto pick_rate = early_error_rate(p);
+      if (!pick_rate) break;
+      const bool below = *held_rate < *pick_rate;
       ++out.draws;
       out.below += below ? 1 : 0;
       out.successes += h.success ? 1 : 0;

@@ -158,11 +158,10 @@ void write_early_rate_table(std::ostream& out, const CampaignSummary& s, const s
 
 }  // namespace
 
-bool early_error_rate(const RunRecord& record, double& rate) {
-  if (record.response_errors.size() < 3) return false;
+std::optional<double> early_error_rate(const RunRecord& record) {
+  if (record.response_errors.size() < 3) return std::nullopt;
   const std::size_t k = std::min(kEarlySteps, record.response_errors.size());
-  rate = (record.response_errors[k - 1] - record.response_errors[0]) / static_cast<double>(k - 1);
-  return true;
+  return (record.response_errors[k - 1] - record.response_errors[0]) / static_cast<double>(k - 1);
 }
 
 std::vector<double> early_error_rates(const std::vector<RunRecord>& records, const std::string& responder, int outcome) {
@@ -170,7 +169,7 @@ std::vector<double> early_error_rates(const std::vector<RunRecord>& records, con
   for (const auto& r : records) {
     if (r.responder != responder) continue;
     if (outcome >= 0 && r.success != (outcome == 1)) continue;
-    if (double rate = 0.0; early_error_rate(r, rate)) out.push_back(rate);
+    if (const auto rate = early_error_rate(r)) out.push_back(*rate);
   }
   std::sort(out.begin(), out.end());
   return out;

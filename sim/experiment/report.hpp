@@ -5,6 +5,7 @@
 // Figure 3 analogue (e_t and its rate over the response, median and 25-75 % band, per
 // responder, for one scenario).
 
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -33,8 +34,8 @@ CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRec
 // 0 failures only, -1 both. METHOD.md section 5 minimises the rate, so if the runs that succeed
 // show the higher rate, the objective points away from what avoids the obstacle.
 inline constexpr std::size_t kEarlySteps = 10;
-// One run's early rate, or false when its response was shorter than 3 steps.
-bool early_error_rate(const RunRecord& record, double& rate);
+// One run's early rate; none when its response was shorter than 3 steps.
+std::optional<double> early_error_rate(const RunRecord& record);
 std::vector<double> early_error_rates(const std::vector<RunRecord>& records, const std::string& responder, int outcome);
 
 void print_table(std::ostream& out, const CampaignConfig& config, const CampaignSummary& summary,

@@ -8,7 +8,7 @@
 // whole drives the training never saw, not frames interleaved with their neighbours.
 
 #include <algorithm>
-#include <cstdlib>
+#include <charconv>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -150,29 +150,26 @@ int train_command(int argc, const char* const* argv) {
   int first_epoch = 0;
   model_io::VaeCheckpoint resumed;
   if (args.given("resume") && args.given("init")) throw cli::UsageError("--init: not with --resume");
+  const std::string start = args.given("init") ? args.get("init") : args.given("resume") ? args.get("resume") : "";
   if (args.given("init")) {
-    model_io::VaeFile init = model_io::read_vae(args.get("init")).value();
+    model_io::VaeFile init = model_io::read_vae(start).value();
     params = std::move(init.parameters);
     // The epochs it was trained for, when it says (ours do): numbering continues from there.
     if (const auto found = init.metadata.find("erm.epochs"); found != init.metadata.end()) {
       const std::string& text = found->second;
-      char* end = nullptr;
-      const long done = std::strtol(text.c_str(), &end, 10);
-      if (end == text.c_str() || *end != '\0' || done < 0 || done > 100'000)
-        throw cli::InputError(args.get("init") + ": metadata erm.epochs: not an epoch count, got '" + text + "'");
-      first_epoch = static_cast<int>(done);
+      const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), first_epoch);
+      if (error != std::errc{} || end != text.data() + text.size() || first_epoch < 0)
+        throw cli::InputError(start + ": metadata erm.epochs: not an epoch count, got '" + text + "'");
     }
-    if (first_epoch >= epochs)
-      throw cli::UsageError("--epochs: " + std::to_string(epochs) + " are already done in " + args.get("init"));
   } else if (args.given("resume")) {
-    resumed = model_io::read_vae_checkpoint(args.get("resume")).value();
+    resumed = model_io::read_vae_checkpoint(start).value();
     params = resumed.model.parameters;
     first_epoch = resumed.epochs_done;
-    if (first_epoch >= epochs)
-      throw cli::UsageError("--epochs: " + std::to_string(epochs) + " are already done in " + args.get("resume"));
   } else {
     vae::initialise_parameters(params, config.seed);
   }
+  if (first_epoch >= epochs)
+    throw cli::UsageError("--epochs: " + std::to_string(epochs) + " are already done in " + start);
   vae::VaeTrainer trainer(config, std::move(params));
   if (args.given("resume")) {
     trainer.optimiser().first_moment() = std::move(resumed.first_moment);
