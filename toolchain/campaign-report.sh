@@ -3,10 +3,10 @@
 # (Table D2) with every responder, the best variant of the method's free choices beside the
 # paper-faithful setting, and sensitivity studies of Test 2's trigger distance and of the
 # standstill rule (a stop ends a run only near the obstacle) and of the scenarios' lighting
-# (one fixed light, ULe recalibrated under it); then
+# (one fixed light, ULe recalibrated under it), and all three levers at once; then
 # docs/report/campaign.md (the findings in docs/report/findings.md, then every table, the
 # figures and the commands) with its figures in docs/report/images/.
-# usage: toolchain/campaign-report.sh BIN_DIR      (about 15 min on the 2-core machine)
+# usage: toolchain/campaign-report.sh BIN_DIR      (about 20 min on the 2-core machine)
 # With REPORT_ONLY=1 the campaigns are not re-run: the report is assembled from build/report/.
 set -euo pipefail
 bin="$1"
@@ -21,6 +21,18 @@ variant=(--centred-targets)
 variant_text="centred targets"
 
 source "$(dirname "$0")/campaign-lib.sh"
+
+# The three scenario levers of the sensitivity studies all set in the method's favour at once:
+# one fixed light (ULe under it), a standstill ends a run only within 5 m of the obstacle, and
+# Test 2 triggered at 15 m. An upper bound on what the user's decisions could give, not a
+# protocol. Needs $work/fixed_lighting and its thresholds (made above).
+all_levers() {
+  local levers=(--suite "$work/fixed_lighting" --thresholds "$work/fixed_lighting_thresholds.json" --standstill-end 5)
+  run test1_all_levers --speed 20 --responders "$responders" "${levers[@]}"
+  run test1_all_levers_variant --speed 20 --responders bo "${levers[@]}" "${variant[@]}"
+  run test2_all_levers --speed 30 --responders "$responders" --manual-distance 15 "${levers[@]}"
+  run test2_all_levers_variant --speed 30 --responders bo --manual-distance 15 "${levers[@]}" "${variant[@]}"
+}
 
 if [ "${REPORT_ONLY:-0}" != 1 ]; then
 run test1 --speed 20 --responders "$responders" --figure "$images/figure3_test1.png" --plots "$images"
@@ -40,6 +52,7 @@ run test1_fixed_lighting --speed 20 --responders "$responders" --suite "$work/fi
   --thresholds "$work/fixed_lighting_thresholds.json"
 run test1_fixed_lighting_variant --speed 20 --responders bo --suite "$work/fixed_lighting" \
   --thresholds "$work/fixed_lighting_thresholds.json" "${variant[@]}"
+all_levers
 for distance in 12 15; do
   run "test2_at_${distance}m" --speed 30 --reps 10 --responders bo,random,brake,swerve --manual-distance "$distance"
   run "test2_at_${distance}m_variant" --speed 30 --reps 10 --responders bo --manual-distance "$distance" "${variant[@]}"
@@ -129,6 +142,28 @@ wall() { sed -n 's/.*"wall_s": \([0-9.]*\).*/\1/p' "$work/$1.json" | head -1; }
     cat "$work/test2_at_${distance}m_variant.md"
     echo
   done
+  echo "## Sensitivity: all three scenario levers in the method's favour at once (not the paper's protocol)"
+  echo
+  echo "One fixed light (ULe calibrated under it, as above), a standstill ends a run only within 5 m"
+  echo "of the obstacle, and Test 2 triggered at 15 m: what the user's three open decisions could"
+  echo "give the method together, at the paper's replications."
+  echo
+  echo "Test 1:"
+  echo
+  cat "$work/test1_all_levers.md"
+  echo
+  echo "The variant ($variant_text), bo only:"
+  echo
+  cat "$work/test1_all_levers_variant.md"
+  echo
+  echo "Test 2 (15 m):"
+  echo
+  cat "$work/test2_all_levers.md"
+  echo
+  echo "The variant ($variant_text), bo only:"
+  echo
+  cat "$work/test2_all_levers_variant.md"
+  echo
   echo "## Regenerate"
   echo
   echo '```sh'
