@@ -59,6 +59,12 @@ expect_error 2 'epochs: 2 are already done' -- "$model_bin" train --dataset "$wo
   --epochs 2 --batch 8 --init "$work/m.safetensors"
 expect_error 2 'init: not with --resume' -- "$model_bin" train --dataset "$work/ds.bin" --out "$work/m3.safetensors" \
   --epochs 4 --batch 8 --init "$work/m.safetensors" --resume "$work/m.ckpt.safetensors"
+# A model whose erm.epochs is not a count: the same-length edit keeps the header valid, so only
+# the field is wrong, and the error names the file and the field.
+LC_ALL=C sed 's/"erm\.epochs":"2"/"erm.epochs":"x"/' "$work/m.safetensors" >"$work/bad_epochs.safetensors"
+check "the edit changed the metadata" bash -c "! cmp -s '$work/m.safetensors' '$work/bad_epochs.safetensors'"
+expect_error 1 "bad_epochs.safetensors: metadata erm.epochs: not an epoch count, got 'x'" -- "$model_bin" train \
+  --dataset "$work/ds.bin" --out "$work/m4.safetensors" --epochs 4 --batch 8 --init "$work/bad_epochs.safetensors"
 
 # Inference on a rendered camera frame.
 "$sim_bin" render --scenario "$scenarios/scenario_1.json" --out "$work/frame.png" >/dev/null
