@@ -8,10 +8,11 @@
 #      grid of the action square) beside bo, random, none and the swerve, 10 replications: which
 #      of them succeed, and what error-rate each shows early in the response. In Test 2 (the
 #      trigger at the same place for every responder) with the typical and the instant
-#      actuators, and in Test 1.
+#      actuators, and in Test 1. In Test 2 with the typical car each run is also run with the
+#      camera blind to the obstacle (--obstacle-share): what the obstacle adds to the rate.
 # Then docs/report/objective.md with its maps in docs/report/images/ (the findings themselves
 # are in docs/report/findings.md).
-# usage: toolchain/objective-study.sh BIN_DIR      (about 20 min on the 2-core machine)
+# usage: toolchain/objective-study.sh BIN_DIR      (about 25 min on the 2-core machine)
 # With REPORT_ONLY=1 the campaigns are not re-run: the report is assembled from build/objective/.
 set -euo pipefail
 bin="$1"
@@ -32,16 +33,17 @@ run test1_instant --speed 20 --responders "$responders" --actuators instant
 run test1_instant_variant --speed 20 --responders bo --centred-targets --actuators instant
 run test2_instant --speed 30 --responders "$responders" --actuators instant
 run test2_instant_variant --speed 30 --responders bo --centred-targets --actuators instant
-run grid_test2 --speed 30 --reps 10 --responders "$grid" --objective-map "$images/objective_test2.png"
+run grid_test2 --speed 30 --reps 10 --responders "$grid" --objective-map "$images/objective_test2.png" --obstacle-share
 run grid_test2_instant --speed 30 --reps 10 --responders "$grid" --actuators instant \
   --objective-map "$images/objective_test2_instant.png"
 run grid_test1 --speed 20 --reps 10 --responders "$grid" --objective-map "$images/objective_test1.png"
 fi
 
-# The early error-rate table of a campaign's Markdown, its line on the held actions and their
-# comparison with the pick in the same draws (each block: a heading line, a table, a blank line).
+# The early error-rate table of a campaign's Markdown, its line on the held actions, their
+# comparison with the pick in the same draws and, when run, the obstacle's share (each block: a
+# heading line, a table, a blank line).
 early_rates() {
-  awk '/^The error-rate early in the response|^In the same draws/ { on = 1; table = 0 }
+  awk '/^The error-rate early in the response|^In the same draws|^The obstacle.s share/ { on = 1; table = 0 }
        on && table && /^$/ { on = 0; next } on { print } on && /^\|/ { table = 1 }
        /^Among the .* held actions/ { print ""; print; print "" }' "$work/$1.md"
 }

@@ -25,6 +25,7 @@ struct CampaignConfig {
   double manual_trigger_distance_m = -1.0;  // Test 2; negative: each scenario file's
   double standstill_end_clearance_m = std::numeric_limits<double>::infinity();  // RunSpec's
   VehicleParams vehicle{};                                                       // RunSpec's
+  bool camera_sees_obstacle = true;                                              // RunSpec's
 };
 
 // Runs in a fixed order (scenario, responder, replication) whatever the thread count; `progress`

@@ -18,6 +18,7 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   Episode& episode = simulator.episode();
   Autopilot& autopilot = world.autopilot;
   episode.set_standstill_end_clearance(spec.standstill_end_clearance_m);
+  if (!spec.camera_sees_obstacle) simulator.hide_obstacle_from_camera();
 
   const std::uint64_t responder_seed = spec.seed * 1'000'003ULL + spec.replication;
   std::unique_ptr<bo::Responder> responder = spec.responder == "swerve"

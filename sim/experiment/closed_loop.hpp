@@ -51,6 +51,9 @@ struct RunSpec {
   double standstill_end_clearance_m = std::numeric_limits<double>::infinity();
   // The car; another plant (with_instant_actuators) is a sensitivity study, not the paper's.
   VehicleParams vehicle{};
+  // false: the camera does not see the obstacle (Simulator::hide_obstacle_from_camera), a study
+  // of what the obstacle adds to the error-rate; the run's physics are unchanged.
+  bool camera_sees_obstacle = true;
   bool keep_path = false;  // copy the episode's time series into RunRecord::path (for plots)
 };
 

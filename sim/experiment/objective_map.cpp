@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "algorithms/bo/responder_factory.hpp"
 #include "runtime/cli/png_io.hpp"
@@ -70,6 +71,40 @@ PairedWithPick compare_in_same_draws(const std::vector<RunRecord>& records, cons
       out.successes_below += h.success && below ? 1 : 0;
       break;
     }
+  }
+  return out;
+}
+
+std::vector<ObstacleShare> obstacle_shares(const CampaignSummary& summary, const std::vector<RunRecord>& seen,
+                                           const std::vector<RunRecord>& unseen) {
+  if (seen.size() != unseen.size()) throw std::invalid_argument("obstacle_shares: the two campaigns differ in size");
+  for (std::size_t k = 0; k < seen.size(); ++k)
+    if (seen[k].scenario_id != unseen[k].scenario_id || seen[k].responder != unseen[k].responder ||
+        seen[k].replication != unseen[k].replication)
+      throw std::invalid_argument("obstacle_shares: run " + std::to_string(k) + " is not the same spec in both campaigns");
+  std::vector<ObstacleShare> out;
+  for (const std::string& responder : summary.responders) {
+    std::vector<double> with, without, share;
+    for (std::size_t k = 0; k < seen.size(); ++k) {
+      if (seen[k].responder != responder) continue;
+      const auto a = early_error_rate(seen[k]), b = early_error_rate(unseen[k]);
+      if (!a || !b) continue;
+      with.push_back(*a);
+      without.push_back(*b);
+      share.push_back(*a - *b);
+    }
+    ObstacleShare s;
+    s.responder = responder;
+    s.pairs = static_cast<int>(share.size());
+    if (!share.empty()) {
+      for (auto* v : {&with, &without, &share}) std::sort(v->begin(), v->end());
+      s.seen_p50 = cli::quantile_sorted(with, 0.5);
+      s.unseen_p50 = cli::quantile_sorted(without, 0.5);
+      s.share_p25 = cli::quantile_sorted(share, 0.25);
+      s.share_p50 = cli::quantile_sorted(share, 0.5);
+      s.share_p75 = cli::quantile_sorted(share, 0.75);
+    }
+    out.push_back(s);
   }
   return out;
 }

@@ -40,6 +40,15 @@ struct PairedWithPick {
 PairedWithPick compare_in_same_draws(const std::vector<RunRecord>& records, const std::string& held,
                                      const std::string& pick);
 
+// The obstacle's share of the early error-rate, per responder of `summary`: `seen[k]` beside
+// `unseen[k]`, the same spec run with the camera blind to the obstacle (the same campaign config
+// but for camera_sees_obstacle, so run_campaign's fixed order pairs them). With a manual trigger
+// a responder that does not read e_t (all but bo) drives the same path in both, so the
+// difference is the obstacle's alone; the rest of the rate is the view changing as the car moves.
+// Throws std::invalid_argument when the two lists do not pair up.
+std::vector<ObstacleShare> obstacle_shares(const CampaignSummary& summary, const std::vector<RunRecord>& seen,
+                                           const std::vector<RunRecord>& unseen);
+
 // Two panels over the action square: success % and the median early error-rate per held action.
 void draw_objective_map(const std::string& path, const std::vector<HeldAction>& held);
 

@@ -156,6 +156,22 @@ void write_early_rate_table(std::ostream& out, const CampaignSummary& s, const s
   write_paired_table(out, held, pick, records);
 }
 
+void write_obstacle_share_table(std::ostream& out, const CampaignSummary& s) {
+  out << "\nThe obstacle's share of the early error-rate: each run beside the same run with the camera blind "
+         "to the obstacle (collisions as usual). Responders that do not read e_t (all but bo) drive the same path "
+         "in both, so the difference is what the obstacle adds; the rest is the view changing as the car moves. "
+         "Per tick, medians over runs; the share paired run by run:\n\n"
+         "| responder | success % | runs | rate, seen | rate, obstacle unseen | obstacle's share: median (25–75 %) |\n"
+         "|---|---|---|---|---|---|\n";
+  const auto whole = [](double v) { return std::round(v) + 0.0; };  // + 0.0: no -0
+  for (std::size_t j = 0; j < s.obstacle_shares.size(); ++j) {
+    const ObstacleShare& o = s.obstacle_shares[j];
+    out << "| " << o.responder << " | " << std::fixed << std::setprecision(1) << s.average_pct[j] << " | " << o.pairs
+        << std::setprecision(0) << " | " << whole(o.seen_p50) << " | " << whole(o.unseen_p50) << " | "
+        << whole(o.share_p50) << " (" << whole(o.share_p25) << "–" << whole(o.share_p75) << ") |\n";
+  }
+}
+
 }  // namespace
 
 std::optional<double> early_error_rate(const RunRecord& record) {
@@ -231,6 +247,10 @@ void print_table(std::ostream& out, const CampaignConfig& config, const Campaign
         << " m; tick " << std::setprecision(0) << response_us << " us responding vs " << monitor_us
         << " us monitoring (medians of run means: the difference is the responder's step)\n";
   }
+  for (const ObstacleShare& o : s.obstacle_shares)
+    out << std::setprecision(1) << o.responder << ": early error-rate " << o.seen_p50 << " per tick, " << o.unseen_p50
+        << " with the obstacle unseen; the obstacle's share " << o.share_p50 << " (" << o.share_p25 << " to "
+        << o.share_p75 << "), " << o.pairs << " runs\n";
 }
 
 void write_markdown(std::ostream& out, const CampaignConfig& config, const CampaignSummary& s,
@@ -269,6 +289,7 @@ void write_markdown(std::ostream& out, const CampaignConfig& config, const Campa
   write_success_end_table(out, s.responders, records);
   out << "\n";
   write_early_rate_table(out, s, records);
+  if (!s.obstacle_shares.empty()) write_obstacle_share_table(out, s);
   if (config.speed_kmh > 25.0) return;  // a manual trigger comes at one place for every run
   out << "\n";
   write_gap_table(out, s.responders, records);
@@ -307,6 +328,14 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
       json.begin_object().field("responder", h.responder).field("shared_draws", p.draws).field("rate_below_pick", p.below)
           .field("successes", p.successes).field("successes_below_pick", p.successes_below).end_object();
     }
+    json.end_array();
+  }
+  if (!s.obstacle_shares.empty()) {
+    json.key("obstacle_share").begin_array();
+    for (const ObstacleShare& o : s.obstacle_shares)
+      json.begin_object().field("responder", o.responder).field("runs", o.pairs).field("early_rate_seen_p50", o.seen_p50)
+          .field("early_rate_unseen_p50", o.unseen_p50).field("share_p25", o.share_p25).field("share_p50", o.share_p50)
+          .field("share_p75", o.share_p75).end_object();
     json.end_array();
   }
   json.key("scenarios").begin_array();

@@ -19,11 +19,22 @@ struct CellSummary {
   double success_pct() const { return runs ? 100.0 * successes / runs : 0.0; }
 };
 
+// What the obstacle adds to the early error-rate the method sees (objective_map.hpp's
+// obstacle_shares): one responder's runs beside the same runs with the camera blind to the
+// obstacle. Rates per tick; share = seen - unseen, paired run by run.
+struct ObstacleShare {
+  std::string responder;
+  int pairs = 0;  // runs whose response, seen and unseen, lasted at least 3 steps
+  double seen_p50 = 0.0, unseen_p50 = 0.0;
+  double share_p25 = 0.0, share_p50 = 0.0, share_p75 = 0.0;
+};
+
 struct CampaignSummary {
   std::vector<int> scenario_ids;
   std::vector<std::string> responders;
   std::vector<std::vector<CellSummary>> cells;  // [scenario][responder]
   std::vector<double> average_pct;              // per responder, mean over scenarios
+  std::vector<ObstacleShare> obstacle_shares;   // empty unless the study ran (--obstacle-share)
 };
 
 CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRecord>& records);

@@ -37,6 +37,9 @@ class Simulator {
   StepResult step(const hal::Action& action, Driver driver, hal::Image& frame);
   // The frame at the current state (e.g. the first one, before any step), same stream.
   void render(hal::Image& frame) noexcept;
+  // A study of the objective, not a scenario: from now on the camera does not see the obstacle;
+  // the episode still has it (distances, the trigger, collisions).
+  void hide_obstacle_from_camera() noexcept { obstacle_.clear(); }
 
   Episode& episode() noexcept { return episode_; }
   const Episode& episode() const noexcept { return episode_; }

@@ -130,6 +130,14 @@ expect_error 2 "responders: unknown responder 'hold:2:0'" -- "$sim_bin" experime
   --model "$work/m.ermq" --thresholds "$work/thresholds.json" --responders hold:2:0
 expect_error 2 "actuators: expected typical or instant, got 'slow'" -- "$sim_bin" experiment --suite "$work/one" \
   --model "$work/m.ermq" --thresholds "$work/thresholds.json" --actuators slow
+# The obstacle's share: Test 2 only, twice the runs, a row per responder in the JSON.
+"$sim_bin" experiment --suite "$work/one" --speed 30 --reps 1 --responders hold:0:0.5,hold:0:0 --model "$work/m.ermq" \
+  --obstacle-share --json "$work/t2_share.json" >"$work/t2_share.txt" 2>/dev/null
+check "obstacle share in the JSON" grep -qE '"obstacle_share":\[\{"responder":"hold:0:0.5","runs":1,' \
+  <<<"$(tr -d '\n ' <"$work/t2_share.json")"
+check "obstacle share printed" grep -q "hold:0:0: early error-rate .* with the obstacle unseen" "$work/t2_share.txt"
+expect_error 2 "obstacle-share: needs --speed 30" -- "$sim_bin" experiment --suite "$work/one" \
+  --model "$work/m.ermq" --thresholds "$work/thresholds.json" --obstacle-share
 cp "$work/m.ermq" "$work/flipped.ermq"
 printf '\x01' | dd of="$work/flipped.ermq" bs=1 seek=100000 conv=notrunc 2>/dev/null
 expect_error 1 'flipped\.ermq: .*CRC' -- "$model_bin" infer --model "$work/flipped.ermq" --image "$work/frame.png"

@@ -26,6 +26,17 @@ class ConstantError final : public sim::ErrorModel {
   double e_;
 };
 
+// e_t = the frame's mean pixel value: a model that sees what the camera sees, so frames with
+// and without the obstacle give different errors.
+class MeanPixel final : public sim::ErrorModel {
+ public:
+  base::Result<double> reconstruction_error(const hal::Image& frame) noexcept override {
+    double sum = 0.0;
+    for (const std::uint8_t v : frame.pixels) sum += v;
+    return sum / static_cast<double>(frame.pixels.size());
+  }
+};
+
 sim::Scenario scenario(int id) { return sim::load_scenario(std::string(ERM_SCENARIO_DIR) + "/scenario_" + std::to_string(id) + ".json"); }
 
 }  // namespace
@@ -194,6 +205,85 @@ TEST_CASE("objective study: held actions against the pick in the same draws", "[
   for (const char* field : {"\"responder\": \"hold:0:0\"", "\"shared_draws\": 3", "\"rate_below_pick\": 1",
                             "\"successes\": 2", "\"successes_below_pick\": 1"})
     CHECK(text.find(field, entry) != std::string::npos);
+}
+
+TEST_CASE("objective study: the obstacle's share of the early rate, paired run by run", "[experiment]") {
+  sim::CampaignConfig config;
+  config.scenarios = {scenario(1)};
+  config.responders = {"hold:0:0.5", "hold:0:0"};
+  config.speed_kmh = 30.0;
+  const auto run = [](const char* responder, std::uint32_t replication, double rate) {
+    sim::RunRecord r;
+    r.scenario_id = 1;
+    r.responder = responder;
+    r.replication = replication;
+    r.end = "collision";
+    r.response_errors = {100.0, 100.0 + rate, 100.0 + 2.0 * rate};
+    return r;
+  };
+  // Straight: seen 30, 40, 50 against unseen 0, 4, 2: shares 30, 36, 48. Steering: seen 80, 90
+  // against unseen 70, 60: shares 10, 30. The second steering run's unseen response is too short
+  // to count, so that pair is out: medians over the pairs that count.
+  sim::RunRecord short_unseen = run("hold:0:0", 2, 1.0);
+  short_unseen.response_errors.resize(2);
+  const std::vector<sim::RunRecord> seen = {run("hold:0:0.5", 0, 30.0), run("hold:0:0.5", 1, 40.0),
+                                            run("hold:0:0.5", 2, 50.0), run("hold:0:0", 0, 80.0),
+                                            run("hold:0:0", 1, 90.0),   run("hold:0:0", 2, 99.0)};
+  const std::vector<sim::RunRecord> unseen = {run("hold:0:0.5", 0, 0.0), run("hold:0:0.5", 1, 4.0),
+                                              run("hold:0:0.5", 2, 2.0), run("hold:0:0", 0, 70.0),
+                                              run("hold:0:0", 1, 60.0),  short_unseen};
+  sim::CampaignSummary summary = sim::summarise(config, seen);
+  summary.obstacle_shares = sim::obstacle_shares(summary, seen, unseen);
+  REQUIRE(summary.obstacle_shares.size() == 2);
+  const sim::ObstacleShare& straight = summary.obstacle_shares[0];
+  CHECK(straight.responder == "hold:0:0.5");
+  CHECK(straight.pairs == 3);
+  CHECK(straight.seen_p50 == Approx(40.0));
+  CHECK(straight.unseen_p50 == Approx(2.0));
+  CHECK(straight.share_p50 == Approx(36.0));  // the median of the paired differences, not 40 - 2
+  CHECK(straight.share_p25 == Approx(33.0));
+  CHECK(straight.share_p75 == Approx(42.0));
+  const sim::ObstacleShare& steer = summary.obstacle_shares[1];
+  CHECK(steer.pairs == 2);
+  CHECK(steer.share_p50 == Approx(20.0));
+
+  std::ostringstream md, json;
+  sim::write_markdown(md, config, summary, seen);
+  CHECK(md.str().find("| hold:0:0.5 | 0.0 | 3 | 40 | 2 | 36 (33–42) |") != std::string::npos);
+  sim::write_json(json, config, summary, seen, 1.0);
+  const std::size_t entry = json.str().find("\"obstacle_share\"");
+  REQUIRE(entry != std::string::npos);
+  CHECK(json.str().find("\"share_p50\": 36", entry) != std::string::npos);
+
+  // Lists that do not pair up are refused.
+  CHECK_THROWS_AS(sim::obstacle_shares(summary, seen, {unseen.begin(), unseen.end() - 1}), std::invalid_argument);
+  auto swapped = unseen;
+  std::swap(swapped[0], swapped[1]);
+  CHECK_THROWS_AS(sim::obstacle_shares(summary, seen, swapped), std::invalid_argument);
+}
+
+// The blind camera changes what the camera sees and nothing else: a held action drives the same
+// path to the same end, the obstacle still there to hit, while the frames differ.
+TEST_CASE("closed loop: with the camera blind to the obstacle the run is the same, the frames are not", "[experiment]") {
+  const sim::Scenario s = scenario(1);
+  MeanPixel model;
+  sim::RunSpec spec;
+  spec.scenario = &s;
+  spec.target_speed_kmh = 30.0;
+  spec.trigger = sim::TriggerMode::manual;
+  spec.responder = "hold:1:0.5";  // full throttle, straight: into the obstacle
+  const sim::RunRecord seen = sim::run_closed_loop(spec, model);
+  spec.camera_sees_obstacle = false;
+  const sim::RunRecord blind = sim::run_closed_loop(spec, model);
+  CHECK(seen.collision_with == "obstacle");
+  CHECK(blind.collision_with == "obstacle");
+  CHECK(blind.ticks == seen.ticks);
+  CHECK(blind.trigger_tick == seen.trigger_tick);
+  CHECK(blind.collision_speed_mps == seen.collision_speed_mps);
+  REQUIRE(blind.response_errors.size() == seen.response_errors.size());
+  REQUIRE_FALSE(seen.response_errors.empty());
+  // At 9 m the obstacle fills part of the view: the mean pixel differs at every response step.
+  for (std::size_t k = 0; k < seen.response_errors.size(); ++k) CHECK(blind.response_errors[k] != seen.response_errors[k]);
 }
 
 // Scenario 1's manual trigger is 9 m centre to centre, a bumper gap of about 4.1 m. Full brake

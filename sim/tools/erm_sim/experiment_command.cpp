@@ -82,6 +82,9 @@ int experiment_command(int argc, const char* const* argv) {
               "on (a sensitivity study; default: anywhere)")
       .option("actuators", "KIND", "typical (the car's lags and steering rate) or instant (none, and\n"
               "lock to lock in about a tick: a sensitivity study)", "typical")
+      .flag("obstacle-share", "with --speed 30: also run every run with the camera blind to the\n"
+            "obstacle, and report what the obstacle adds to the early error-rate\n"
+            "(a study of the objective; twice the runs)")
       .option("json", "OUT", "write the summary and every run as JSON")
       .option("markdown", "OUT", "write Table 1, the trigger distances and how the successes came as Markdown")
       .option("figure", "PNG", "write the Figure 3 analogue (scenario 1) here")
@@ -133,17 +136,27 @@ int experiment_command(int argc, const char* const* argv) {
   if (args.get("actuators") == "instant") config.vehicle = sim::with_instant_actuators(config.vehicle);
   else if (args.get("actuators") != "typical")
     throw cli::UsageError("--actuators: expected typical or instant, got '" + args.get("actuators") + "'");
+  const bool obstacle_share = args.given("obstacle-share");
+  if (obstacle_share && config.speed_kmh != 30.0)
+    throw cli::UsageError("--obstacle-share: needs --speed 30 (a manual trigger, the same with and without the obstacle)");
   if (config.speed_kmh == 20.0) config.ule = sim::read_thresholds(args.get("thresholds"), args.get("ule-key"));
 
   std::size_t total = 0;
   for (const auto& s : config.scenarios) total += static_cast<std::size_t>(sim::replications_of(config, s)) * config.responders.size();
-  cli::ProgressBar bar("experiment " + args.get("speed") + " km/h", total);
+  cli::ProgressBar bar("experiment " + args.get("speed") + " km/h", obstacle_share ? 2 * total : total);
   const auto start = std::chrono::steady_clock::now();
   const auto records = sim::run_campaign(config, [&](std::size_t done, std::size_t) { bar.update(done); });
+  std::vector<sim::RunRecord> unseen;
+  if (obstacle_share) {
+    sim::CampaignConfig blind = config;
+    blind.camera_sees_obstacle = false;
+    unseen = sim::run_campaign(blind, [&](std::size_t done, std::size_t) { bar.update(total + done); });
+  }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   bar.finish();
 
-  const sim::CampaignSummary summary = sim::summarise(config, records);
+  sim::CampaignSummary summary = sim::summarise(config, records);
+  if (obstacle_share) summary.obstacle_shares = sim::obstacle_shares(summary, records, unseen);
   sim::print_table(std::cout, config, summary, records);
   std::cout << records.size() << " runs in " << wall_s << " s\n";
   if (args.given("json")) {
