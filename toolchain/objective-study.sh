@@ -33,19 +33,18 @@ run test1_instant --speed 20 --responders "$responders" --actuators instant
 run test1_instant_variant --speed 20 --responders bo --centred-targets --actuators instant
 run test2_instant --speed 30 --responders "$responders" --actuators instant
 run test2_instant_variant --speed 30 --responders bo --centred-targets --actuators instant
-run grid_test2 --speed 30 --reps 10 --responders "$grid" --objective-map "$images/objective_test2.png" --obstacle-share
+run grid_test2 --speed 30 --reps 10 --responders "$grid" --objective-map "$images/objective_test2.png" --obstacle-share \
+  --obstacle-share-map "$images/objective_test2_share.png"
 run grid_test2_instant --speed 30 --reps 10 --responders "$grid" --actuators instant \
   --objective-map "$images/objective_test2_instant.png"
 run grid_test1 --speed 20 --reps 10 --responders "$grid" --objective-map "$images/objective_test1.png"
 fi
 
-# The early error-rate table of a campaign's Markdown, its line on the held actions, their
-# comparison with the pick in the same draws and, when run, the obstacle's share (each block: a
-# heading line, a table, a blank line).
+# A campaign's Markdown from its early error-rate table on: the line on the held actions, their
+# comparison with the pick in the same draws and, when run, the obstacle's share; not the table
+# by the bumper gap that follows in Test 1.
 early_rates() {
-  awk '/^The error-rate early in the response|^In the same draws|^The obstacle.s share/ { on = 1; table = 0 }
-       on && table && /^$/ { on = 0; next } on { print } on && /^\|/ { table = 1 }
-       /^Among the .* held actions/ { print ""; print; print "" }' "$work/$1.md"
+  awk '/^The error-rate early in the response/ { on = 1 } /^Successes \/ runs by the bumper gap/ { on = 0 } on' "$work/$1.md"
 }
 average() {  # average NAME: Table 1's average row
   grep '^| \*\*average\*\*' "$work/$1.md"
@@ -101,6 +100,13 @@ header() {  # header NAME: Table 1's header and rule
     echo
     early_rates "$name"
     echo
+    if [ "$name" = grid_test2 ]; then
+      echo "The same early rates in two parts, on one colour scale: left, the rate of the same runs with the"
+      echo "camera blind to the obstacle (the view changing as the car moves); right, what the obstacle adds."
+      echo
+      echo "![held actions, $title: the rate's two parts](images/objective_test2_share.png)"
+      echo
+    fi
   done
   echo "## Regenerate"
   echo

@@ -51,5 +51,9 @@ std::vector<ObstacleShare> obstacle_shares(const CampaignSummary& summary, const
 
 // Two panels over the action square: success % and the median early error-rate per held action.
 void draw_objective_map(const std::string& path, const std::vector<HeldAction>& held);
+// Two panels on one scale: per held action, the median early rate with the obstacle unseen (the
+// view changing as the car moves) and the obstacle's share (`shares` must cover every one).
+void draw_obstacle_share_map(const std::string& path, const std::vector<HeldAction>& held,
+                             const std::vector<ObstacleShare>& shares);
 
 }  // namespace erm::sim

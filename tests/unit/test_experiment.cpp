@@ -4,9 +4,11 @@
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <sstream>
 #include <vector>
 
+#include "runtime/cli/png_io.hpp"
 #include "sim/experiment/campaign.hpp"
 #include "sim/experiment/closed_loop.hpp"
 #include "sim/experiment/objective_map.hpp"
@@ -254,6 +256,26 @@ TEST_CASE("objective study: the obstacle's share of the early rate, paired run b
   const std::size_t entry = json.str().find("\"obstacle_share\"");
   REQUIRE(entry != std::string::npos);
   CHECK(json.str().find("\"share_p50\": 36", entry) != std::string::npos);
+
+  // The map: two panels of the 1 x 2 action grid on one scale, 0 to 65 (steering's unseen rate,
+  // the median of 70 and 60, is the highest value of both panels).
+  const std::string png = (std::filesystem::temp_directory_path() / "erm_test_obstacle_share.png").string();
+  const auto held = sim::held_actions(summary, seen);
+  sim::draw_obstacle_share_map(png, held, summary.obstacle_shares);
+  const cli::RgbImage map = cli::read_png(png);
+  // Panels at x = 90 and 90 + (90 + 2 * 64 + 70) = 378, cells 64 px from y = 60; steering (a2 = 0)
+  // is the first column, straight (a2 = 0.5) the second. A pixel in a cell, clear of its number:
+  const auto channel = [&](int panel, int column, int c) {
+    const int x = (panel == 0 ? 90 : 378) + 64 * column + 4, y = 64;
+    return static_cast<int>(map.pixels[static_cast<std::size_t>((y * map.width + x) * 3 + c)]);
+  };
+  CHECK(channel(0, 0, 0) == 210);  // steering unseen, 65 of 65: full red (210, 40, 40)
+  CHECK(channel(0, 0, 1) == 40);
+  CHECK(channel(0, 1, 0) == 254);  // straight unseen, 2 of 65: almost white, 255 - 45 * 2 / 65
+  CHECK(channel(0, 1, 1) == 248);  // 255 - 215 * 2 / 65
+  CHECK(channel(1, 1, 0) == 230);  // straight's share, 36 of 65: 255 - 45 * 36 / 65
+  CHECK(channel(1, 1, 1) == 136);  // 255 - 215 * 36 / 65
+  CHECK_THROWS_AS(sim::draw_obstacle_share_map(png, held, {}), std::invalid_argument);
 
   // Lists that do not pair up are refused.
   CHECK_THROWS_AS(sim::obstacle_shares(summary, seen, {unseen.begin(), unseen.end() - 1}), std::invalid_argument);

@@ -85,6 +85,9 @@ int experiment_command(int argc, const char* const* argv) {
       .flag("obstacle-share", "with --speed 30: also run every run with the camera blind to the\n"
             "obstacle, and report what the obstacle adds to the early error-rate\n"
             "(a study of the objective; twice the runs)")
+      .option("obstacle-share-map", "PNG", "with --obstacle-share and hold:A1:A2 responders: the early\n"
+              "error-rate with the obstacle unseen and the obstacle's share over\n"
+              "the action square")
       .option("json", "OUT", "write the summary and every run as JSON")
       .option("markdown", "OUT", "write Table 1, the trigger distances and how the successes came as Markdown")
       .option("figure", "PNG", "write the Figure 3 analogue (scenario 1) here")
@@ -139,6 +142,8 @@ int experiment_command(int argc, const char* const* argv) {
   const bool obstacle_share = args.given("obstacle-share");
   if (obstacle_share && config.speed_kmh != 30.0)
     throw cli::UsageError("--obstacle-share: needs --speed 30 (a manual trigger, the same with and without the obstacle)");
+  if (args.given("obstacle-share-map") && (!obstacle_share || !args.given("objective-map")))
+    throw cli::UsageError("--obstacle-share-map: needs --obstacle-share and --objective-map (held actions)");
   if (config.speed_kmh == 20.0) config.ule = sim::read_thresholds(args.get("thresholds"), args.get("ule-key"));
 
   std::size_t total = 0;
@@ -169,6 +174,8 @@ int experiment_command(int argc, const char* const* argv) {
   }
   if (args.given("figure")) sim::draw_response_figure(args.get("figure"), config.scenarios.front().id, config, records);
   if (args.given("objective-map")) sim::draw_objective_map(args.get("objective-map"), sim::held_actions(summary, records));
+  if (args.given("obstacle-share-map"))
+    sim::draw_obstacle_share_map(args.get("obstacle-share-map"), sim::held_actions(summary, records), summary.obstacle_shares);
   if (args.given("plots")) write_plots(args.get("plots"), config);
   return 0;
 }
