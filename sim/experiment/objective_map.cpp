@@ -177,7 +177,6 @@ std::vector<ObstacleShare> obstacle_shares(const CampaignSummary& summary, const
   return out;
 }
 
-
 void draw_objective_map(const std::string& path, const std::vector<HeldAction>& held) {
   SquarePanel success{"success %", {}, {40, 150, 60}, 0.0, 100.0};
   SquarePanel rate{"early error-rate per tick", {}, {210, 40, 40}};
