@@ -22,18 +22,6 @@ variant_text="centred targets"
 
 source "$(dirname "$0")/campaign-lib.sh"
 
-# The three scenario levers of the sensitivity studies all set in the method's favour at once:
-# one fixed light (ULe under it), a standstill ends a run only within 5 m of the obstacle, and
-# Test 2 triggered at 15 m. An upper bound on what the user's decisions could give, not a
-# protocol. Needs $work/fixed_lighting and its thresholds (made above).
-all_levers() {
-  local levers=(--suite "$work/fixed_lighting" --thresholds "$work/fixed_lighting_thresholds.json" --standstill-end 5)
-  run test1_all_levers --speed 20 --responders "$responders" "${levers[@]}"
-  run test1_all_levers_variant --speed 20 --responders bo "${levers[@]}" "${variant[@]}"
-  run test2_all_levers --speed 30 --responders "$responders" --manual-distance 15 "${levers[@]}"
-  run test2_all_levers_variant --speed 30 --responders bo --manual-distance 15 "${levers[@]}" "${variant[@]}"
-}
-
 if [ "${REPORT_ONLY:-0}" != 1 ]; then
 run test1 --speed 20 --responders "$responders" --figure "$images/figure3_test1.png" --plots "$images"
 run test1_variant --speed 20 --responders bo "${variant[@]}"
@@ -52,7 +40,14 @@ run test1_fixed_lighting --speed 20 --responders "$responders" --suite "$work/fi
   --thresholds "$work/fixed_lighting_thresholds.json"
 run test1_fixed_lighting_variant --speed 20 --responders bo --suite "$work/fixed_lighting" \
   --thresholds "$work/fixed_lighting_thresholds.json" "${variant[@]}"
-all_levers
+# The three scenario levers above all set in the method's favour at once: the fixed light (ULe
+# under it), a standstill ends a run only within 5 m of the obstacle, and Test 2 triggered at
+# 15 m. What the user's decisions could give together, not a protocol.
+levers=(--suite "$work/fixed_lighting" --thresholds "$work/fixed_lighting_thresholds.json" --standstill-end 5)
+run test1_all_levers --speed 20 --responders "$responders" "${levers[@]}"
+run test1_all_levers_variant --speed 20 --responders bo "${levers[@]}" "${variant[@]}"
+run test2_all_levers --speed 30 --responders "$responders" --manual-distance 15 "${levers[@]}"
+run test2_all_levers_variant --speed 30 --responders bo --manual-distance 15 "${levers[@]}" "${variant[@]}"
 for distance in 12 15; do
   run "test2_at_${distance}m" --speed 30 --reps 10 --responders bo,random,brake,swerve --manual-distance "$distance"
   run "test2_at_${distance}m_variant" --speed 30 --reps 10 --responders bo --manual-distance "$distance" "${variant[@]}"
@@ -172,5 +167,7 @@ wall() { sed -n 's/.*"wall_s": \([0-9.]*\).*/\1/p' "$work/$1.json" | head -1; }
   echo '```'
   echo
   echo "Every run of every table is in \`build/report/*.json\` after a regeneration (not committed)."
-} >"$report"
+} >"$report.tmp"
+# Whole or not at all: a missing campaign file stops the script above, before the old report goes.
+mv "$report.tmp" "$report"
 echo "report: $report"

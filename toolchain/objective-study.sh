@@ -115,5 +115,7 @@ header() {  # header NAME: Table 1's header and rule
   echo "# one map: build/release/bin/erm-sim experiment --speed 30 --reps 10 \\"
   echo "#   --responders hold:0:0.5,hold:0.5:0,hold:0.5:0.5,hold:0.5:1 --objective-map map.png"
   echo '```'
-} >"$report"
+} >"$report.tmp"
+# Whole or not at all: a missing campaign file stops the script above, before the old report goes.
+mv "$report.tmp" "$report"
 echo "report: $report"

@@ -107,11 +107,13 @@ void write_success_end_table(std::ostream& out, const std::vector<std::string>& 
   }
 }
 
+// Rounded to a whole number for a table; + 0.0 turns a -0 into 0.
+double whole(double v) { return std::round(v) + 0.0; }
+
 // "median (p25–p75), n" of a sorted sample, or "–".
 std::string quartiles(const std::vector<double>& sorted) {
   if (sorted.empty()) return "–";
-  // Whole numbers; + 0.0 turns a -0 into 0.
-  const auto at = [&](double q) { return std::round(cli::quantile_sorted(sorted, q)) + 0.0; };
+  const auto at = [&](double q) { return whole(cli::quantile_sorted(sorted, q)); };
   std::ostringstream s;
   s << std::fixed << std::setprecision(0) << at(0.5) << " (" << at(0.25) << "–" << at(0.75) << "), n = " << sorted.size();
   return s.str();
@@ -160,13 +162,12 @@ void write_obstacle_share_table(std::ostream& out, const CampaignSummary& s) {
   out << "\nThe obstacle's share of the early error-rate: each run beside the same run with the camera blind "
          "to the obstacle (collisions as usual). Responders that do not read e_t (all but bo) drive the same path "
          "in both, so the difference is what the obstacle adds; the rest is the view changing as the car moves. "
-         "Per tick, medians over runs; the share paired run by run:\n\n"
+         "Per tick, medians over the paired runs (both responses at least 3 steps); the share paired run by run:\n\n"
          "| responder | success % | runs | rate, seen | rate, obstacle unseen | obstacle's share: median (25–75 %) |\n"
          "|---|---|---|---|---|---|\n";
-  const auto whole = [](double v) { return std::round(v) + 0.0; };  // + 0.0: no -0
-  for (std::size_t j = 0; j < s.obstacle_shares.size(); ++j) {
-    const ObstacleShare& o = s.obstacle_shares[j];
-    out << "| " << o.responder << " | " << std::fixed << std::setprecision(1) << s.average_pct[j] << " | " << o.pairs
+  for (const ObstacleShare& o : s.obstacle_shares) {
+    const double success_pct = s.average_pct[index_of(s.responders, o.responder)];
+    out << "| " << o.responder << " | " << std::fixed << std::setprecision(1) << success_pct << " | " << o.pairs
         << std::setprecision(0) << " | " << whole(o.seen_p50) << " | " << whole(o.unseen_p50) << " | "
         << whole(o.share_p50) << " (" << whole(o.share_p25) << "–" << whole(o.share_p75) << ") |\n";
   }

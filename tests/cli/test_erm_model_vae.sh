@@ -135,13 +135,18 @@ expect_error 2 "actuators: expected typical or instant, got 'slow'" -- "$sim_bin
   --obstacle-share --json "$work/t2_share.json" --objective-map "$work/objective_t2.png" \
   --obstacle-share-map "$work/share_t2.png" >"$work/t2_share.txt" 2>/dev/null
 check "obstacle share map written" test -s "$work/share_t2.png"
-check "obstacle share in the JSON" grep -qE '"obstacle_share":\[\{"responder":"hold:0:0.5","runs":1,' \
-  <<<"$(tr -d '\n ' <"$work/t2_share.json")"
+for responder in hold:0:0.5 hold:0:0; do
+  check "obstacle share of $responder in the JSON" grep -qE "\"responder\":\"$responder\",\"runs\":1,\"early_rate_seen_p50\"" \
+    <<<"$(tr -d '\n ' <"$work/t2_share.json")"
+done
 check "obstacle share printed" grep -q "hold:0:0: early error-rate .* with the obstacle unseen" "$work/t2_share.txt"
+check "both sets of runs counted" grep -q "^4 runs in" "$work/t2_share.txt"
 expect_error 2 "obstacle-share: needs --speed 30" -- "$sim_bin" experiment --suite "$work/one" \
   --model "$work/m.ermq" --thresholds "$work/thresholds.json" --obstacle-share
-expect_error 2 "obstacle-share-map: needs --obstacle-share and --objective-map" -- "$sim_bin" experiment \
-  --suite "$work/one" --speed 30 --responders hold:0:0.5 --objective-map "$work/x.png" --obstacle-share-map "$work/y.png"
+expect_error 2 "obstacle-share-map: needs --obstacle-share$" -- "$sim_bin" experiment \
+  --suite "$work/one" --speed 30 --responders hold:0:0.5 --obstacle-share-map "$work/y.png"
+expect_error 2 "obstacle-share-map: needs hold:A1:A2 responders, got 'bo'" -- "$sim_bin" experiment \
+  --suite "$work/one" --speed 30 --responders bo --obstacle-share --obstacle-share-map "$work/y.png"
 cp "$work/m.ermq" "$work/flipped.ermq"
 printf '\x01' | dd of="$work/flipped.ermq" bs=1 seek=100000 conv=notrunc 2>/dev/null
 expect_error 1 'flipped\.ermq: .*CRC' -- "$model_bin" infer --model "$work/flipped.ermq" --image "$work/frame.png"

@@ -224,7 +224,7 @@ TEST_CASE("objective study: the obstacle's share of the early rate, paired run b
     return r;
   };
   // Straight: seen 30, 40, 50 against unseen 0, 4, 2: shares 30, 36, 48. Steering: seen 80, 90
-  // against unseen 70, 60: shares 10, 30. The second steering run's unseen response is too short
+  // against unseen 70, 60: shares 10, 30. The third steering run's unseen response is too short
   // to count, so that pair is out: medians over the pairs that count.
   sim::RunRecord short_unseen = run("hold:0:0", 2, 1.0);
   short_unseen.response_errors.resize(2);

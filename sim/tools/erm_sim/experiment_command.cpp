@@ -108,9 +108,11 @@ int experiment_command(int argc, const char* const* argv) {
     if (r != "swerve" && !bo::make_responder(r, 1))
       throw cli::UsageError("--responders: unknown responder '" + r + "' (bo, random, none, brake, swerve, hold:A1:A2)");
   if (config.responders.empty()) throw cli::UsageError("--responders: empty list");
-  if (args.given("objective-map") &&
-      std::none_of(config.responders.begin(), config.responders.end(), [](const std::string& r) { return r.starts_with("hold:"); }))
-    throw cli::UsageError("--objective-map: needs hold:A1:A2 responders, got '" + args.get("responders") + "'");
+  const bool has_held = std::any_of(config.responders.begin(), config.responders.end(),
+                                    [](const std::string& r) { return r.starts_with("hold:"); });
+  for (const char* map : {"objective-map", "obstacle-share-map"})
+    if (args.given(map) && !has_held)
+      throw cli::UsageError(std::string("--") + map + ": needs hold:A1:A2 responders, got '" + args.get("responders") + "'");
   config.jobs = static_cast<unsigned>(args.get_int("jobs", 1, 64));
   config.seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
   config.model_path = args.get("model");
@@ -142,8 +144,8 @@ int experiment_command(int argc, const char* const* argv) {
   const bool obstacle_share = args.given("obstacle-share");
   if (obstacle_share && config.speed_kmh != 30.0)
     throw cli::UsageError("--obstacle-share: needs --speed 30 (a manual trigger, the same with and without the obstacle)");
-  if (args.given("obstacle-share-map") && (!obstacle_share || !args.given("objective-map")))
-    throw cli::UsageError("--obstacle-share-map: needs --obstacle-share and --objective-map (held actions)");
+  if (args.given("obstacle-share-map") && !obstacle_share)
+    throw cli::UsageError("--obstacle-share-map: needs --obstacle-share");
   if (config.speed_kmh == 20.0) config.ule = sim::read_thresholds(args.get("thresholds"), args.get("ule-key"));
 
   std::size_t total = 0;
@@ -163,7 +165,7 @@ int experiment_command(int argc, const char* const* argv) {
   sim::CampaignSummary summary = sim::summarise(config, records);
   if (obstacle_share) summary.obstacle_shares = sim::obstacle_shares(summary, records, unseen);
   sim::print_table(std::cout, config, summary, records);
-  std::cout << records.size() << " runs in " << wall_s << " s\n";
+  std::cout << records.size() + unseen.size() << " runs in " << wall_s << " s\n";
   if (args.given("json")) {
     auto out = cli::open_output(args.get("json"));
     sim::write_json(out, config, summary, records, wall_s);
@@ -173,9 +175,10 @@ int experiment_command(int argc, const char* const* argv) {
     sim::write_markdown(out, config, summary, records);
   }
   if (args.given("figure")) sim::draw_response_figure(args.get("figure"), config.scenarios.front().id, config, records);
-  if (args.given("objective-map")) sim::draw_objective_map(args.get("objective-map"), sim::held_actions(summary, records));
+  const std::vector<sim::HeldAction> held = sim::held_actions(summary, records);
+  if (args.given("objective-map")) sim::draw_objective_map(args.get("objective-map"), held);
   if (args.given("obstacle-share-map"))
-    sim::draw_obstacle_share_map(args.get("obstacle-share-map"), sim::held_actions(summary, records), summary.obstacle_shares);
+    sim::draw_obstacle_share_map(args.get("obstacle-share-map"), held, summary.obstacle_shares);
   if (args.given("plots")) write_plots(args.get("plots"), config);
   return 0;
 }
