@@ -136,11 +136,11 @@ void AcquisitionMaximiser::scan(UcbAcquisition& acquisition) noexcept {
     (void)acquisition.evaluate(std::span<const ActionPoint>(candidates_.data(), candidate_count_), values);
     return;
   }
-  // UCB = -mu = -(m + sum_j alpha_j k(c, x_j)).
+  // UCB = -mu = -(m + sum_j alpha_j k(c, x_j)), m the GP's constant mean in use (fixed or ML).
   const ResponseGp& gp = acquisition.gp();
   update_kernel_cache(gp);
   const auto alpha = gp.weights();
-  std::fill(values.begin(), values.end(), -gp.config().prior_mean);
+  std::fill(values.begin(), values.end(), -gp.constant_mean());
   for (std::size_t j = 0; j < alpha.size(); ++j) {
     const double a = alpha[j];
     const double* column = &kernel_cache_[j * kMaxCandidates];

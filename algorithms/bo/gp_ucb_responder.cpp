@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "algorithms/gp/gp_tick_fit.hpp"
+
 namespace erm::bo {
 
 const char* to_string(FirstAction first_action) noexcept {
@@ -16,6 +18,7 @@ const char* to_string(FirstAction first_action) noexcept {
 gp::GpConfig<2> default_response_gp() noexcept {
   gp::GpConfig<2> config;
   config.kernel.length_scales = {0.1, 0.1};
+  config.mean_kind = gp::MeanKind::ml_constant;
   return config;
 }
 
@@ -24,9 +27,10 @@ const char* validate(const ResponderConfig& c) noexcept {
   if (validate(c.smoothing) != base::Status::ok) return "smoothing: invalid kind, window or alpha";
   if (validate(c.age_penalty) != base::Status::ok) return "age_penalty: parameters must be finite";
   if (validate(c.exploration) != base::Status::ok) return "exploration: parameters must be finite, beta_k >= 0";
-  if (gp::validate(c.gp) != base::Status::ok) return "gp: variances and length-scales must be finite and > 0";
+  if (gp::validate(c.gp) != base::Status::ok) return "gp: variances and length-scales must be finite and > 0, kernel and mean kinds known";
   if (validate(c.maximiser) != base::Status::ok) return "maximiser: grid, starts or iterations out of range";
   if (c.hold_ticks < 1 || c.hold_ticks > c.response_steps) return "hold_ticks must be in [1, response_steps]";
+  if (c.fit_iterations < 1 || c.fit_iterations > 50) return "fit_iterations must be in [1, 50]";
   switch (c.first_action) {
     case FirstAction::policy:
     case FirstAction::neutral:
@@ -52,6 +56,7 @@ void GpUcbResponder::begin(std::span<const double> errors_before) noexcept {
   filter_.reset();
   for (const double e : errors_before) (void)filter_.push(e);  // non-finite ones are skipped
   gp_.clear();
+  (void)gp_.configure(config_.gp);  // no points: cheap; undoes the last response's fit
   rates_.clear();
   rate_steps_.clear();
   step_ = 0;
@@ -106,6 +111,7 @@ ResponseStep GpUcbResponder::step(double error, hal::Action policy_action) noexc
   }
   if (pending_ && i - pending_step_ < config_.hold_ticks) {  // the hold goes on: no decision
     trace_.evaluations = 0;
+    trace_.fit_evaluations = 0;
     return {pending_action_, base::Status::ok};
   }
   if (pending_) (void)record_rate();
@@ -122,9 +128,14 @@ ResponseStep GpUcbResponder::step(double error, hal::Action policy_action) noexc
     for (double& t : targets_) t -= mean;
   }
   (void)gp_.set_targets(std::span<const double>(targets_.data(), targets_.size()));
+  trace_.fit_evaluations = 0;
+  if (config_.fit_hyperparameters && gp_.size() >= 2) {
+    trace_.fit_evaluations = gp::tick_map_fit(gp_, gp::FitOptions{}, config_.fit_iterations).evaluations;
+  }
 
   hal::Action action;
   trace_.points = gp_.size();
+  trace_.mean = gp_.constant_mean();
   trace_.beta = config_.exploration((i - 1) / config_.hold_ticks);
   if (gp_.empty()) {
     action = first_action(policy_action);

@@ -33,11 +33,16 @@ enum class FirstAction : std::uint8_t {
 
 const char* to_string(FirstAction first_action) noexcept;
 
-// The response GP: METHOD.md's Matern 5/2, prior variance 0.01, noise 0.01, zero mean, and a
-// fixed length-scale of 0.1 in both action components. Provisional, from synthetic responses
-// (tests/unit/test_bo.cpp): with the paper's age penalty every old point is repelling, and
-// with 0.3 or 0.2 the responder failed to find a falling-error region of radius 0.2 in some
-// of 40 seeded bowls, with 0.1 in none. The closed-loop experiments (issue 7) settle it.
+// The response GP: METHOD.md's Matern 5/2, prior variance 0.01, noise 0.01, BoTorch's constant
+// mean at its maximum-likelihood value (0 with no data; METHOD.md section 8, D2, decided: the
+// paper's BoTorch 0.2.1 models carry a ConstantMean), and a fixed length-scale of 0.1 in both
+// action components. The zero mean stays selectable: gp.mean_kind = fixed, gp.prior_mean = 0.
+// Length-scale provisional, from synthetic responses (tests/unit/test_bo.cpp, chosen under
+// the zero mean): with the paper's age penalty every old point is repelling, and with 0.3 or
+// 0.2 the responder failed to find a falling-error region of radius 0.2 in some of 40 seeded
+// bowls, with 0.1 in none. The closed-loop experiments (issue 7) settle it. Under the ML mean
+// the untried actions are predicted at the targets' average, so while the error rises the
+// newest action (smallest age penalty) stays the best tried and is repeated (test_bo.cpp).
 gp::GpConfig<2> default_response_gp() noexcept;
 
 struct ResponderConfig {
@@ -55,7 +60,10 @@ struct ResponderConfig {
   // before the GP sees them (a constant prior mean at the data's mean, BoTorch's Standardize
   // habit without the scaling). With the zero mean every rate tried looks worse than untried
   // actions while the error rises, so each step jumps away; centred, untried actions look
-  // average and the best recent action is worth returning to.
+  // average and the best recent action is worth returning to. It was the remedy for the zero
+  // mean and matters only with gp.mean_kind = fixed: the ML constant mean (the default) moves
+  // with the targets, so centring them shifts its posterior by a constant, and the actions
+  // differ only where rounding breaks a near-tie.
   bool centre_targets = false;
   // A variant beyond METHOD.md, 1 (off) by default: each chosen action is applied for
   // hold_ticks ticks, and the rate credited to it is the one-tick rate at the end of its hold.
@@ -65,6 +73,15 @@ struct ResponderConfig {
   // penalty's tau) and the exploration schedule's t count decisions, so hold_ticks = 1 is the
   // paper's responder exactly.
   std::size_t hold_ticks = 1;
+  // An option of METHOD.md section 8 (D2), off by default: before each decision with at least
+  // two GP points, the kernel's length-scales and signal variance are MAP-fitted with
+  // BoTorch's priors, Gamma(3, 6) and Gamma(2, 0.15) (gp_fit_options.hpp), by at most
+  // fit_iterations bounded quasi-Newton steps on the tick path (gp_tick_fit.hpp), warm-started
+  // from the previous decision's fit; each response starts again from gp's hyperparameters.
+  // The noise stays fixed, the mean as configured. One point says nothing about the kernel
+  // (with the ML mean its residual is 0), hence the two.
+  bool fit_hyperparameters = false;
+  std::size_t fit_iterations = 8;  // in [1, 50]
 };
 
 // One line per field, so a bad configuration is reported by name; "" if valid.
@@ -75,9 +92,11 @@ struct ResponderTrace {
   std::size_t step = 0;          // i of the last step (0 before the first)
   std::size_t points = 0;        // GP points used for it
   double beta = 0.0;
+  double mean = 0.0;             // the GP's constant mean at the step (ML or fixed)
   double last_rate = 0.0;        // e_dot of the previous action (0 if none yet)
   double acquisition = 0.0;      // UCB at the chosen action (0 at a data-free step)
   std::size_t evaluations = 0;   // posterior-with-gradient evaluations the maximiser spent
+  std::size_t fit_evaluations = 0;  // GP refactors the hyperparameter fit spent (0: no fit)
 };
 
 class GpUcbResponder final : public Responder {

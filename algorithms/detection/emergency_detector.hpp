@@ -6,6 +6,7 @@
 #include <cstddef>
 
 #include "algorithms/detection/quadratic_fit.hpp"
+#include "algorithms/detection/reconstruction_error.hpp"
 #include "hal/base/ring_buffer.hpp"
 #include "hal/base/status.hpp"
 
@@ -15,7 +16,7 @@ struct DetectorConfig {
   std::size_t window_size = 15;   // M: errors in the fit
   std::size_t horizon_steps = 7;  // K: ticks extrapolated ahead
   std::size_t confirm_steps = 3;  // q: last extrapolated values that must all exceed ULe
-  double ule = 35.0;              // ULe on e_t (0-255 scale); per location, see calibration
+  double ule = 35.0;              // ULe on e_t (summed squared error on [0, 1]); per location
 };
 
 struct Detection {
@@ -29,7 +30,7 @@ class EmergencyDetector {
  public:
   static constexpr std::size_t kMaxWindow = 64;   // compile-time capacity for M
   static constexpr std::size_t kMaxHorizon = 100;
-  static constexpr double kMaxError = 255.0 * 255.0;
+  static constexpr double kMaxError = kMaxReconstructionError;
 
   EmergencyDetector() noexcept;  // default DetectorConfig
 

@@ -13,7 +13,7 @@ base::Result<double> reconstruction_error(std::span<const std::uint8_t> input,
     const double diff = static_cast<double>(input[k]) - 255.0 * static_cast<double>(reconstruction[k]);
     sum += diff * diff;
   }
-  const double error = sum / static_cast<double>(input.size());
+  const double error = sum / (255.0 * 255.0);
   if (!std::isfinite(error)) return base::Status::not_finite;
   return error;
 }
@@ -22,13 +22,13 @@ base::Result<double> reconstruction_error(std::span<const std::uint8_t> input,
                                           std::span<const std::uint8_t> reconstruction) noexcept {
   if (input.size() != reconstruction.size()) return base::Status::size_mismatch;
   if (input.empty()) return base::Status::empty;
-  // Exact in integers: 12,288 * 255^2 fits easily in 64 bits.
+  // The sum is exact in integers (12,288 * 255^2 fits easily in 64 bits); one rounding at the end.
   std::uint64_t sum = 0;
   for (std::size_t k = 0; k < input.size(); ++k) {
     const int diff = int{input[k]} - int{reconstruction[k]};
     sum += static_cast<std::uint64_t>(diff * diff);
   }
-  return static_cast<double>(sum) / static_cast<double>(input.size());
+  return static_cast<double>(sum) / (255.0 * 255.0);
 }
 
 }  // namespace erm::detection

@@ -1,5 +1,6 @@
-# Gaussian process of the BO responder (tick path: inline storage, no Eigen) and, separately,
-# its offline hyperparameter fit (Eigen + NLopt, may allocate).
+# Gaussian process of the BO responder (tick path: inline storage, no Eigen; its bounded MAP
+# fit, gp_tick_fit.hpp, is header-only on top of it) and, separately, its offline
+# hyperparameter fit (Eigen + NLopt, may allocate), the tick fit's reference.
 add_library(erm_gp STATIC gaussian_process.cpp kernels.cpp)
 erm_target_defaults(erm_gp)
 target_link_libraries(erm_gp PUBLIC erm_base)

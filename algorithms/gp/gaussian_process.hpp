@@ -7,9 +7,13 @@
 // heap, no exceptions, every loop bounded by Capacity or by a caller's span.
 //
 // Model: y_i = f(x_i) + e_i, f ~ GP(m, k), e_i ~ N(0, sn2 + delta_i). The factor is
-// L L^T = K + diag(sn2 + delta), grown by one row per point (O(n^2)). The GP keeps both the
-// whitened residuals z = L^-1 (y - m) and the weights alpha = L^-T z (two triangular solves per
-// re-targeting, O(n^2)):
+// L L^T = A = K + diag(sn2 + delta), grown by one row per point (O(n^2)). The constant mean m
+// is either fixed (config().prior_mean) or, with MeanKind::ml_constant, BoTorch's ConstantMean
+// at its maximum-likelihood value given the kernel: m = 1^T A^-1 y / 1^T A^-1 1 = (w . L^-1 y) /
+// (w . w), w = L^-1 1 (kept with the factor, one entry per new row), and 0 with no data. It is
+// a fitted hyperparameter, not integrated out, so the predictive variance does not see it.
+// The GP keeps both the whitened residuals z = L^-1 (y - m) and the weights alpha = L^-T z
+// (two triangular solves per re-targeting, three with the ML mean; O(n^2)):
 //   - predict / predict_batch use mu = m + (L^-1 k)^T z, whose rounding grows with
 //     sqrt(cond(K + S)) rather than cond(K + S); they need L^-1 k for the variance anyway;
 //   - predict_mean / predict_mean_batch use mu = m + k^T alpha, O(n) per input, for when only
@@ -94,7 +98,8 @@ class GaussianProcess {
   // One target (i < size(), else invalid_argument); the same O(n^2) re-solve.
   base::Status set_target(std::size_t i, double y) noexcept;
 
-  // Drops every point; the configuration stays.
+  // Drops every point; the configuration stays (and the constant mean returns to its no-data
+  // value: prior_mean, or 0 for the ML constant).
   void clear() noexcept;
 
   std::size_t size() const noexcept { return size_; }
@@ -130,11 +135,25 @@ class GaussianProcess {
   // not_finite with nothing written. Needs no scratch beyond the stack.
   base::Status predict_mean_batch(std::span<const Point> x, std::span<double> mean) const noexcept;
 
-  // log p(y | X) of the held data under the current model (jitter included): O(n).
+  // log p(y | X) of the held data under the current model (jitter included), at the constant
+  // mean in use (with the ML constant: the likelihood profiled over m): O(n).
   double log_marginal_likelihood() const noexcept;
 
+  // Gradient of log_marginal_likelihood() w.r.t. theta = (log l_1, ..., log l_Dim, log sf2):
+  // 1/2 tr((alpha alpha^T - A^-1) dK/dtheta) (Rasmussen & Williams eq. 5.9), dK/d log sf2 = K,
+  // dK_ij/d log l_d = sf2 g(r2_ij) (x_id - x_jd)^2 / l_d^2; the noise and the jitter are not
+  // parameters. With the ML constant it is the gradient of the profiled likelihood: d/dm is
+  // zero at m, so m's own change drops out. O(n^3), A^-1 a column at a time from the factor;
+  // zero with no data. For the tick-path MAP fit (gp_tick_fit.hpp).
+  std::array<double, Dim + 1> log_marginal_likelihood_gradient() const noexcept;
+
+  // The constant mean m every prediction uses: prior_mean (fixed), or the ML constant for the
+  // current points and targets (0 with none). Recomputed whenever either changes.
+  double constant_mean() const noexcept { return mean_; }
+
   // alpha = (K + diag(sn2 + delta))^-1 (y - m), one weight per point: mu(x) = m + sum_j alpha_j
-  // k(x, x_j). For callers that cache kernel values at fixed inputs (the acquisition scan).
+  // k(x, x_j), m = constant_mean(). For callers that cache kernel values at fixed inputs (the
+  // acquisition scan).
   std::span<const double> weights() const noexcept { return {weights_.data(), size_}; }
 
  private:
@@ -149,6 +168,7 @@ class GaussianProcess {
   base::Status append_factor_row(std::size_t i) noexcept;
   base::Status refactor() noexcept;
   void solve_targets() noexcept;
+  double ml_constant_mean() noexcept;
   template <KernelKind Kind>
   Prediction predict_with(const Point& x) const noexcept;
   template <KernelKind Kind>
@@ -159,6 +179,8 @@ class GaussianProcess {
   void predict_mean_chunk(std::span<const Point> x, double* mean) const noexcept;
   template <KernelKind Kind>
   void predict_chunk(std::span<const Point> x, double* mean, double* variance) noexcept;
+  template <KernelKind Kind>
+  std::array<double, Dim + 1> log_marginal_likelihood_gradient_with() const noexcept;
 
   Config config_{};
   std::array<double, Dim> inverse_squared_length_scales_{};
@@ -170,8 +192,10 @@ class GaussianProcess {
   std::array<double, Capacity> jitter_{};
   std::array<double, Capacity * Capacity> factor_{};   // L, row-major, lower triangle used
   std::array<double, Capacity> inverse_pivots_{};      // 1 / L_ii
+  std::array<double, Capacity> whitened_ones_{};       // w = L^-1 1, row i with row i of L
   std::array<double, Capacity> whitened_residuals_{};  // z = L^-1 (y - m)
   std::array<double, Capacity> weights_{};             // alpha = L^-T z
+  double mean_ = 0.0;                                  // m, see constant_mean()
 
   std::array<std::array<double, batch_chunk>, Dim> batch_inputs_{};  // [d][candidate]
   std::array<double, Capacity * batch_chunk> batch_rows_{};          // [point][candidate]

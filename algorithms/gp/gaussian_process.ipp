@@ -82,6 +82,7 @@ base::Status GaussianProcess<Capacity, Dim>::set_target(std::size_t i, double y)
 template <std::size_t Capacity, std::size_t Dim>
 void GaussianProcess<Capacity, Dim>::clear() noexcept {
   size_ = 0;
+  solve_targets();  // nothing to solve; sets the no-data mean
 }
 
 template <std::size_t Capacity, std::size_t Dim>
@@ -154,6 +155,56 @@ double GaussianProcess<Capacity, Dim>::log_marginal_likelihood() const noexcept 
   return -0.5 * fit - log_det_half - 0.5 * n * std::log(2.0 * std::numbers::pi);
 }
 
+template <std::size_t Capacity, std::size_t Dim>
+std::array<double, Dim + 1> GaussianProcess<Capacity, Dim>::log_marginal_likelihood_gradient()
+    const noexcept {
+  return visit_kernel(config_.kernel.kind, [&](auto kind) {
+    return log_marginal_likelihood_gradient_with<decltype(kind)::value>();
+  });
+}
+
+// With W = alpha alpha^T - A^-1 (symmetric), the gradient is 1/2 sum_ij W_ij dK_ij: the
+// diagonal (dK_jj = sf2 for log sf2, 0 for a length-scale) once, each pair i > j twice. So
+// column j of A^-1 = L^-T L^-1 e_j is needed only at i >= j: L^-1 e_j is zero above j, and back
+// substitution reaches entry i from the entries below it alone, so both solves run over
+// i = j..n-1 only (n^3 / 3 multiply-adds in all, a third of two full solves per column).
+template <std::size_t Capacity, std::size_t Dim>
+template <KernelKind Kind>
+std::array<double, Dim + 1> GaussianProcess<Capacity, Dim>::log_marginal_likelihood_gradient_with()
+    const noexcept {
+  const std::size_t n = size_;
+  const double sf2 = config_.kernel.signal_variance;
+  std::array<double, Dim + 1> gradient{};
+  std::array<double, Capacity> column;  // column j of A^-1, entries j..n-1
+  std::array<double, Capacity> r2;      // scaled squared distances from x_j
+  for (std::size_t j = 0; j < n; ++j) {
+    for (std::size_t i = j; i < n; ++i) {  // L^-1 e_j
+      const double* l = factor_row(i);
+      double s = i == j ? 1.0 : 0.0;
+      for (std::size_t k = j; k < i; ++k) s -= l[k] * column[k];
+      column[i] = s * inverse_pivots_[i];
+    }
+    for (std::size_t i = n; i-- > j;) {  // L^-T of that, reading column i of L
+      double s = column[i];
+      for (std::size_t k = i + 1; k < n; ++k) s -= factor_row(k)[i] * column[k];
+      column[i] = s * inverse_pivots_[i];
+    }
+    gradient[Dim] += 0.5 * (weights_[j] * weights_[j] - column[j]) * sf2;
+    scaled_squared_distances(point(j), n, r2.data());
+    for (std::size_t i = j + 1; i < n; ++i) {
+      const RadialTerms t = radial_terms<Kind>(r2[i]);
+      const double w = weights_[i] * weights_[j] - column[i];
+      gradient[Dim] += w * sf2 * t.correlation;
+      const double wg = w * sf2 * t.radial_factor;
+      for (std::size_t d = 0; d < Dim; ++d) {
+        const double u = inputs_[d][i] - inputs_[d][j];
+        gradient[d] += wg * u * u * inverse_squared_length_scales_[d];
+      }
+    }
+  }
+  return gradient;
+}
+
 // r2[j] = sum_d (x_d - x_jd)^2 / l_d^2 for the first n points.
 template <std::size_t Capacity, std::size_t Dim>
 void GaussianProcess<Capacity, Dim>::scaled_squared_distances(const Point& x, std::size_t n,
@@ -223,6 +274,10 @@ base::Status GaussianProcess<Capacity, Dim>::append_factor_row(std::size_t i) no
   const double pivot = std::sqrt(squared_pivot);
   l[i] = pivot;
   inverse_pivots_[i] = 1.0 / pivot;
+  // Row i of w = L^-1 1: one step of forward substitution, rows 0..i-1 of w being in place.
+  double w = 1.0;
+  for (std::size_t j = 0; j < i; ++j) w -= l[j] * whitened_ones_[j];
+  whitened_ones_[i] = w * inverse_pivots_[i];
   return status;
 }
 
@@ -236,13 +291,33 @@ base::Status GaussianProcess<Capacity, Dim>::refactor() noexcept {
   return status;
 }
 
-// z = L^-1 (y - m), alpha = L^-T z.
+// m, then z = L^-1 (y - m), alpha = L^-T z. The residuals are formed before the substitution
+// in both modes (rather than z = L^-1 y - m w for the ML constant): rounding then scales with
+// |y - m|, not |y|, and the fixed mode is what it always was.
 template <std::size_t Capacity, std::size_t Dim>
 void GaussianProcess<Capacity, Dim>::solve_targets() noexcept {
-  for (std::size_t i = 0; i < size_; ++i) whitened_residuals_[i] = targets_[i] - config_.prior_mean;
+  mean_ = config_.mean_kind == MeanKind::ml_constant ? ml_constant_mean() : config_.prior_mean;
+  for (std::size_t i = 0; i < size_; ++i) whitened_residuals_[i] = targets_[i] - mean_;
   forward_substitute(size_, whitened_residuals_.data());
   weights_ = whitened_residuals_;
   backward_substitute(size_, weights_.data());
+}
+
+// m = 1^T A^-1 y / 1^T A^-1 1 = (w . L^-1 y) / (w . w), 0 with no data. w . w > 0 for n >= 1
+// (A is positive definite). Uses whitened_residuals_ as scratch for L^-1 y.
+template <std::size_t Capacity, std::size_t Dim>
+double GaussianProcess<Capacity, Dim>::ml_constant_mean() noexcept {
+  if (size_ == 0) return 0.0;
+  double* z0 = whitened_residuals_.data();
+  std::copy(targets_.begin(), targets_.begin() + static_cast<std::ptrdiff_t>(size_), z0);
+  forward_substitute(size_, z0);
+  double wy = 0.0;
+  double ww = 0.0;
+  for (std::size_t i = 0; i < size_; ++i) {
+    wy += whitened_ones_[i] * z0[i];
+    ww += whitened_ones_[i] * whitened_ones_[i];
+  }
+  return wy / ww;
 }
 
 // With v = L^-1 k and G_d = L^-1 dk/dx_d (dk_j/dx_d = -sf2 g(r2_j) (x_d - x_jd) / l_d^2):
@@ -272,7 +347,7 @@ typename GaussianProcess<Capacity, Dim>::Prediction GaussianProcess<Capacity, Di
     explained += v[j] * v[j];
     mean_sum += v[j] * whitened_residuals_[j];
   }
-  p.mean = config_.prior_mean + mean_sum;
+  p.mean = mean_ + mean_sum;
   p.variance = sf2 - explained;
 
   for (std::size_t d = 0; d < Dim; ++d) {
@@ -314,7 +389,7 @@ typename GaussianProcess<Capacity, Dim>::Mean GaussianProcess<Capacity, Dim>::pr
     mean_sum += weights_[j] * sf2 * terms.correlation;
     weighted_radial[j] = weights_[j] * sf2 * terms.radial_factor;
   }
-  m.mean = config_.prior_mean + mean_sum;
+  m.mean = mean_ + mean_sum;
   for (std::size_t d = 0; d < Dim; ++d) {
     const double xd = x[d];
     const double* xs = inputs_[d].data();
@@ -359,7 +434,7 @@ GaussianProcess<Capacity, Dim>::predict_mean_curvature_with(const Point& x) cons
   // One pass for every sum: the accumulators are independent chains the CPU overlaps, where
   // a loop per sum would wait on each addition in turn.
   MeanCurvature m;
-  m.mean = config_.prior_mean;
+  m.mean = mean_;
   double slope_sum = 0.0;
   for (std::size_t j = 0; j < n; ++j) {
     std::array<double, Dim> v;
@@ -404,7 +479,7 @@ void GaussianProcess<Capacity, Dim>::predict_mean_chunk(std::span<const Point> x
     const double w = weights_[j] * sf2;
     for (std::size_t c = 0; c < count; ++c) mean_sum[c] += w * correlation<Kind>(r2[c]);
   }
-  for (std::size_t c = 0; c < count; ++c) mean[c] = config_.prior_mean + mean_sum[c];
+  for (std::size_t c = 0; c < count; ++c) mean[c] = mean_ + mean_sum[c];
 }
 
 // One chunk of at most batch_chunk candidates. Row j of batch_rows_ holds k(x_c, x_j) for every
@@ -453,7 +528,7 @@ void GaussianProcess<Capacity, Dim>::predict_chunk(std::span<const Point> x, dou
   }
 
   for (std::size_t c = 0; c < count; ++c) {
-    mean[c] = config_.prior_mean + mean_sum[c];
+    mean[c] = mean_ + mean_sum[c];
     variance[c] = std::max(sf2 - explained[c], 0.0);
   }
 }

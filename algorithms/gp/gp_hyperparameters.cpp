@@ -16,18 +16,6 @@ namespace erm::gp {
 
 namespace {
 
-// log of the Gamma(a, b) density at v, and its derivative w.r.t. log v.
-struct LogDensity {
-  double value;
-  double d_log;
-};
-
-LogDensity log_gamma_density(const GammaPrior& prior, double v) {
-  const double a = prior.concentration;
-  const double b = prior.rate;
-  return {a * std::log(b) - std::lgamma(a) + (a - 1.0) * std::log(v) - b * v, (a - 1.0) - b * v};
-}
-
 template <std::size_t Dim>
 bool finite_data(std::span<const std::array<double, Dim>> x, std::span<const double> y) {
   for (const auto& p : x) {
@@ -36,18 +24,6 @@ bool finite_data(std::span<const std::array<double, Dim>> x, std::span<const dou
     }
   }
   return std::all_of(y.begin(), y.end(), [](double v) { return std::isfinite(v); });
-}
-
-bool valid_bounds(const FitOptions& o) {
-  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  const auto prior_ok = [&](const GammaPrior& p) {
-    return positive(p.concentration) && positive(p.rate);
-  };
-  return positive(o.min_length_scale) && positive(o.max_length_scale) &&
-         o.min_length_scale < o.max_length_scale && positive(o.min_signal_variance) &&
-         positive(o.max_signal_variance) && o.min_signal_variance < o.max_signal_variance &&
-         o.max_evaluations_per_start > 0 &&
-         (!o.use_priors || (prior_ok(o.length_scale_prior) && prior_ok(o.signal_variance_prior)));
 }
 
 template <std::size_t Dim>
@@ -99,9 +75,6 @@ MapObjective<Dim> map_objective(std::span<const std::array<double, Dim>> x,
   for (Eigen::Index i = 0; i < n; ++i) {
     for (Eigen::Index j = 0; j <= i; ++j) k(i, j) = k(j, i) = kernel(p, x[at(i)], x[at(j)]);
   }
-  Eigen::VectorXd residual(n);
-  for (Eigen::Index i = 0; i < n; ++i) residual(i) = y[at(i)] - config.prior_mean;
-
   MapObjective<Dim> result;
   const Eigen::MatrixXd a = k + config.noise_variance * Eigen::MatrixXd::Identity(n, n);
   const Eigen::LLT<Eigen::MatrixXd> llt(a);
@@ -109,6 +82,16 @@ MapObjective<Dim> map_objective(std::span<const std::array<double, Dim>> x,
     result.value = result.log_marginal_likelihood = -std::numeric_limits<double>::infinity();
     return result;
   }
+  Eigen::VectorXd y_vector(n);
+  for (Eigen::Index i = 0; i < n; ++i) y_vector(i) = y[at(i)];
+  double mean = config.prior_mean;
+  if (config.mean_kind == MeanKind::ml_constant) {
+    // The ML constant at this theta, m = 1^T A^-1 y / 1^T A^-1 1 (see the header).
+    const Eigen::VectorXd a_inv_ones = llt.solve(Eigen::VectorXd::Ones(n));
+    mean = a_inv_ones.dot(y_vector) / a_inv_ones.sum();
+  }
+  result.mean = mean;
+  const Eigen::VectorXd residual = y_vector.array() - mean;
   const Eigen::VectorXd alpha = llt.solve(residual);
   const double log_det = 2.0 * llt.matrixLLT().diagonal().array().log().sum();
   result.log_marginal_likelihood = -0.5 * residual.dot(alpha) - 0.5 * log_det -
@@ -134,11 +117,11 @@ MapObjective<Dim> map_objective(std::span<const std::array<double, Dim>> x,
   result.value = result.log_marginal_likelihood;
   if (options.use_priors) {
     for (std::size_t d = 0; d < Dim; ++d) {
-      const LogDensity prior = log_gamma_density(options.length_scale_prior, p.length_scales[d]);
+      const GammaLogDensity prior = log_density(options.length_scale_prior, p.length_scales[d]);
       result.value += prior.value;
       result.gradient[d] += prior.d_log;
     }
-    const LogDensity prior = log_gamma_density(options.signal_variance_prior, p.signal_variance);
+    const GammaLogDensity prior = log_density(options.signal_variance_prior, p.signal_variance);
     result.value += prior.value;
     result.gradient[Dim] += prior.d_log;
   }
@@ -157,7 +140,7 @@ FitResult<Dim> fit_hyperparameters(std::span<const std::array<double, Dim>> x,
     result.status = base::Status::empty;
   } else if (!finite_data(x, y)) {
     result.status = base::Status::not_finite;
-  } else if (validate(initial) != base::Status::ok || !valid_bounds(options)) {
+  } else if (validate(initial) != base::Status::ok || validate(options) != base::Status::ok) {
     result.status = base::Status::invalid_argument;
   }
   if (result.status != base::Status::ok) return result;

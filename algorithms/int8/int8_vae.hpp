@@ -63,7 +63,7 @@ class Int8Vae {
 
   KernelIsa isa() const noexcept { return kernel_->isa; }
 
-  // Reconstructs `frame`, returns e_t (0-255 scale, exact in integers).
+  // Reconstructs `frame`, returns e_t (summed squared error on [0, 1]; the sum exact in integers).
   base::Result<double> reconstruction_error(const hal::Image& frame) noexcept;
 
   // The last frame's reconstruction, uint8 HWC (hal::Image's layout), and its latent.

@@ -26,7 +26,7 @@ class FloatVae {
   void sample_latent(std::uint64_t seed) noexcept;
   void use_mean_latent() noexcept { sampling_ = false; }
 
-  // Reconstructs `frame` and returns e_t (0-255 scale); not_finite if the model produced
+  // Reconstructs `frame` and returns e_t (summed squared error on [0, 1]); not_finite if the model produced
   // NaN or Inf.
   base::Result<double> reconstruction_error(const hal::Image& frame) noexcept;
 

@@ -107,10 +107,10 @@ void VaeTrainer::reconstruction_errors(std::span<const unsigned char* const> fra
         for (std::size_t c = 0; c < kImageChannels; ++c)
           for (std::size_t p = 0; p < plane; ++p) {
             const std::size_t k = (c * images + b) * plane + p;
-            const double d = 255.0 * (static_cast<double>(y[k]) - static_cast<double>(x[k]));
+            const double d = static_cast<double>(y[k]) - static_cast<double>(x[k]);
             sum += d * d;
           }
-        errors[first_error + first + b] = sum / kImageValues;
+        errors[first_error + first + b] = sum;
       }
     });
   }

@@ -38,7 +38,7 @@ class VaeTrainer {
   // One optimisation step on 1..batch frames (uint8 HWC, 12,288 values each).
   BatchLoss train_batch(std::span<const unsigned char* const> frames);
 
-  // e_t of each frame (mean squared error on the 0-255 scale, z = mu), appended to `errors`.
+  // e_t of each frame (summed squared error on [0, 1], z = mu), appended to `errors`.
   void reconstruction_errors(std::span<const unsigned char* const> frames, std::vector<double>& errors);
 
   const std::vector<float>& parameters() const noexcept { return params_; }

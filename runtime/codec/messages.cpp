@@ -36,6 +36,15 @@ void put_action(hal::CanFrame& frame, hal::Action action) noexcept {
   put_u16(frame, 2, quantize_fraction(a.a2));
 }
 
+// A physical value as its raw integer: rounded to the nearest step, clamped to [lo, hi] (in
+// double first, so that an infinity is clamped too); NaN becomes 0.
+long quantize(double value, double resolution, long lo, long hi) noexcept {
+  if (std::isnan(value)) return 0;
+  return std::lround(std::clamp(value / resolution, static_cast<double>(lo), static_cast<double>(hi)));
+}
+
+std::uint16_t as_u16_bits(long raw) noexcept { return static_cast<std::uint16_t>(static_cast<std::int16_t>(raw)); }
+
 hal::Action get_action(const hal::CanFrame& frame) noexcept {
   return {dequantize_fraction(get_u16(frame, 0)), dequantize_fraction(get_u16(frame, 2))};
 }
@@ -82,6 +91,7 @@ DecodeError check_payload(const hal::CanFrame& frame, std::uint32_t id) noexcept
       return frame.data[4] > kSupervisorFailsafe || frame.data[5] > kMaxResponseStep
                  ? DecodeError::value_out_of_range
                  : DecodeError::none;
+    case kVehicleStatusId: return DecodeError::none;  // every bit is a signal
     default:
       return DecodeError::unknown_message;
   }
@@ -106,7 +116,8 @@ const char* to_string(DecodeError error) noexcept {
 }
 
 DecodeError check(const hal::CanFrame& frame, std::uint32_t expected_id) noexcept {
-  if (expected_id != kPolicyCommandId && expected_id != kTestTriggerId && expected_id != kActuatorCommandId) {
+  if (expected_id != kPolicyCommandId && expected_id != kTestTriggerId && expected_id != kActuatorCommandId &&
+      expected_id != kVehicleStatusId) {
     return DecodeError::unknown_message;
   }
   if (frame.id != expected_id) return DecodeError::wrong_id;
@@ -138,6 +149,14 @@ hal::CanFrame encode(const ActuatorCommand& message, std::uint8_t alive_counter)
   return seal(frame, alive_counter);
 }
 
+hal::CanFrame encode(const hal::VehicleStatus& message, std::uint8_t alive_counter) noexcept {
+  hal::CanFrame frame = empty_frame(kVehicleStatusId);
+  put_u16(frame, 0, static_cast<std::uint16_t>(quantize(message.speed_mps, kSpeedResolution_mps, 0, 65535)));
+  put_u16(frame, 2, as_u16_bits(quantize(message.yaw_rate_radps, kAngleResolution_rad, -32768, 32767)));
+  put_u16(frame, 4, as_u16_bits(quantize(message.steering_angle_rad, kAngleResolution_rad, -32768, 32767)));
+  return seal(frame, alive_counter);
+}
+
 base::Status decode(const hal::CanFrame& frame, PolicyCommand& out, std::uint8_t& alive_counter) noexcept {
   if (check(frame, kPolicyCommandId) != DecodeError::none) return base::Status::invalid_argument;
   out.action = get_action(frame);
@@ -157,6 +176,16 @@ base::Status decode(const hal::CanFrame& frame, ActuatorCommand& out, std::uint8
   out.action = get_action(frame);
   out.supervisor_state = frame.data[4];
   out.response_step = frame.data[5];
+  alive_counter = frame.data[kAliveCounterByte];
+  return base::Status::ok;
+}
+
+base::Status decode(const hal::CanFrame& frame, hal::VehicleStatus& out, std::uint8_t& alive_counter) noexcept {
+  if (check(frame, kVehicleStatusId) != DecodeError::none) return base::Status::invalid_argument;
+  const auto as_signed = [&](std::size_t offset) { return static_cast<double>(static_cast<std::int16_t>(get_u16(frame, offset))); };
+  out.speed_mps = static_cast<double>(get_u16(frame, 0)) * kSpeedResolution_mps;
+  out.yaw_rate_radps = as_signed(2) * kAngleResolution_rad;
+  out.steering_angle_rad = as_signed(4) * kAngleResolution_rad;
   alive_counter = frame.data[kAliveCounterByte];
   return base::Status::ok;
 }

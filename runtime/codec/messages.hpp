@@ -1,6 +1,6 @@
 #pragma once
 // The CAN messages between erm and the vehicle (layouts also in erm.dbc and README.md).
-// All three: classic CAN, standard 11-bit ID, 8 data bytes, Intel (little-endian) signals, and the
+// All four: classic CAN, standard 11-bit ID, 8 data bytes, Intel (little-endian) signals, and the
 // same protection, after AUTOSAR E2E:
 //   byte 6 = alive counter 0..15 in the low nibble (high nibble 0),
 //   byte 7 = CRC-8 SAE J1850 over the data ID (the CAN ID, low byte then high byte) followed by
@@ -12,12 +12,14 @@
 #include "hal/base/status.hpp"
 #include "hal/types/action.hpp"
 #include "hal/types/can_frame.hpp"
+#include "hal/types/vehicle_status.hpp"
 
 namespace erm::codec {
 
 inline constexpr std::uint32_t kPolicyCommandId = 0x110;    // policy ECU -> erm: the action the trained policy wants
 inline constexpr std::uint32_t kTestTriggerId = 0x111;      // test bench -> erm: the manual trigger (the paper's 30 km/h tests)
 inline constexpr std::uint32_t kActuatorCommandId = 0x120;  // erm -> actuators: the action to apply
+inline constexpr std::uint32_t kVehicleStatusId = 0x130;    // vehicle -> erm: speed, yaw rate, steering angle
 inline constexpr std::uint8_t kMessageLength = 8;
 
 inline constexpr std::uint8_t kAliveCounterByte = 6;
@@ -30,6 +32,11 @@ inline constexpr std::uint8_t kSupervisorMonitoring = 0;
 inline constexpr std::uint8_t kSupervisorResponding = 1;
 inline constexpr std::uint8_t kSupervisorFailsafe = 2;
 inline constexpr std::uint8_t kMaxResponseStep = 30;  // = executive::kMaxResponseSteps (the GP's capacity)
+
+// VehicleStatus's scaling (erm.dbc): speed u16 x 0.01 m/s (0..655.35), yaw rate and steering
+// angle i16 x 0.0001 rad/s and rad (+-3.2767).
+inline constexpr double kSpeedResolution_mps = 0.01;
+inline constexpr double kAngleResolution_rad = 0.0001;
 
 struct PolicyCommand {
   hal::Action action{};
@@ -69,15 +76,18 @@ DecodeError check(const hal::CanFrame& frame, std::uint32_t expected_id) noexcep
 // Encoders: the action is sanitised (hal::sanitize) and quantised as round(a × 65535); the alive
 // counter is taken mod 16. ActuatorCommand fields outside their domain are clamped so that the
 // frame still decodes: a supervisor_state above failsafe is sent as failsafe (the cautious
-// reading), a response_step above 30 as 30.
+// reading), a response_step above 30 as 30. VehicleStatus values are rounded to their
+// resolution and clamped to their range; a NaN is sent as 0.
 hal::CanFrame encode(const PolicyCommand& message, std::uint8_t alive_counter) noexcept;
 hal::CanFrame encode(const TestTrigger& message, std::uint8_t alive_counter) noexcept;
 hal::CanFrame encode(const ActuatorCommand& message, std::uint8_t alive_counter) noexcept;
+hal::CanFrame encode(const hal::VehicleStatus& message, std::uint8_t alive_counter) noexcept;
 
 // Decoders: ok and `out`/`alive_counter` written, or invalid_argument and both untouched. The
 // sequence check of the counter is the caller's (AliveCounterCheck): it needs per-sender state.
 base::Status decode(const hal::CanFrame& frame, PolicyCommand& out, std::uint8_t& alive_counter) noexcept;
 base::Status decode(const hal::CanFrame& frame, TestTrigger& out, std::uint8_t& alive_counter) noexcept;
 base::Status decode(const hal::CanFrame& frame, ActuatorCommand& out, std::uint8_t& alive_counter) noexcept;
+base::Status decode(const hal::CanFrame& frame, hal::VehicleStatus& out, std::uint8_t& alive_counter) noexcept;
 
 }  // namespace erm::codec

@@ -27,6 +27,8 @@ executive::TickOutput Ecu::tick() noexcept {
   in.policy_action = policy_action_;
   in.policy_timestamp = policy_received_;
   in.manual_trigger = manual_trigger_;
+  in.vehicle = vehicle_;
+  in.vehicle_timestamp = vehicle_received_;
   const executive::TickOutput out = supervisor_.tick(in);
   send_actuator_command(out);
   return out;
@@ -83,6 +85,12 @@ void Ecu::read_bus() noexcept {
       policy_action_ = command.action;
       policy_received_ = frame.receive_time;
       ++counters_.policy_accepted;
+    } else if (frame.id == codec::kVehicleStatusId) {
+      hal::VehicleStatus motion;
+      if (!accept(frame, motion, status_counter_, counters_)) continue;
+      vehicle_ = motion;
+      vehicle_received_ = frame.receive_time;
+      ++counters_.status_accepted;
     } else if (frame.id == codec::kTestTriggerId) {
       codec::TestTrigger trigger;
       if (!accept(frame, trigger, trigger_counter_, counters_)) continue;

@@ -1,7 +1,7 @@
 #pragma once
 // The firmware node: the supervisor wired to its ports. Each tick it takes the newest camera
-// frame, drains the CAN bus for the policy's command and the test bench's trigger (each
-// checked: ID, length, CRC, alive counter), runs the supervisor, and sends the action as an
+// frame, drains the CAN bus for the policy's command, the vehicle's status and the test bench's
+// trigger (each checked: ID, length, CRC, alive counter), runs the supervisor, and sends the action as an
 // actuator command frame. Which camera and which CAN bus (in-process simulator, loopback,
 // SocketCAN) is the composition root's choice; this class sees only hal ports.
 //
@@ -28,6 +28,7 @@ struct PortCounters {
   std::uint64_t camera_faults = 0;        // ticks on which the camera port reported io_error
   std::uint64_t policy_accepted = 0;      // policy commands that passed every check
   std::uint64_t trigger_accepted = 0;     // test-trigger messages that passed every check
+  std::uint64_t status_accepted = 0;      // vehicle-status messages that passed every check
   std::uint64_t rejected_format = 0;      // our IDs, but wrong length, flags, CRC or reserved bits
   std::uint64_t rejected_counter = 0;     // alive counter repeated or out of sequence
   std::uint64_t counter_gaps = 0;         // accepted with frames lost in between
@@ -70,7 +71,10 @@ class Ecu final : public executive::PeriodicTask {
   hal::Action policy_action_ = hal::kSafeAction;
   hal::TimePoint policy_received_{};  // never received: the epoch, so it is stale at once
   bool manual_trigger_ = false;
+  hal::VehicleStatus vehicle_{};
+  hal::TimePoint vehicle_received_{};  // never received: the epoch, stale at once
   codec::AliveCounterCheck policy_counter_;
+  codec::AliveCounterCheck status_counter_;
   codec::AliveCounterCheck trigger_counter_;
   codec::AliveCounter actuator_counter_;
   PortCounters counters_{};

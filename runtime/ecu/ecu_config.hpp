@@ -6,7 +6,7 @@
 //
 //   # erm-ecu.conf
 //   model.path = runtime/models/vae.ermq
-//   detector.ule = 200          # e_t, 0-255 scale
+//   detector.ule = 40           # e_t: summed squared error on [0, 1]
 //   response.responder = bo
 
 #include <cstddef>

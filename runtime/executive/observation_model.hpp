@@ -19,7 +19,7 @@ class ObservationModel {
  public:
   virtual ~ObservationModel() = default;
 
-  // e_t on the 0-255 scale; a failure status (not_finite, ...) when there is no usable value.
+  // e_t (summed squared error on [0, 1], METHOD.md D1); a failure status (not_finite, ...) when there is no usable value.
   virtual base::Result<double> reconstruction_error(const hal::Image& frame) noexcept = 0;
 };
 

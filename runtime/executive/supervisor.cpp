@@ -35,6 +35,7 @@ struct Supervisor::Assessment {
   bool error_usable = false;
   double error = std::numeric_limits<double>::quiet_NaN();
   bool trigger_rose = false;
+  double vehicle_speed_mps = std::numeric_limits<double>::quiet_NaN();  // NaN: unknown or stale
 
   void add_fault(TickFlag flag, TransitionReason reason) noexcept {
     flags = static_cast<std::uint16_t>(flags | bit(flag));
@@ -53,6 +54,7 @@ base::Status Supervisor::configure(const SupervisorConfig& config) noexcept {
   if (*validate(config) != '\0') return base::Status::invalid_argument;
   config_ = config;
   (void)detector_.configure(config.detector);  // valid: checked by validate()
+  arming_.configure(config.arming, config.detector.window_size);
   reset();
   return base::Status::ok;
 }
@@ -65,6 +67,7 @@ void Supervisor::reset() noexcept {
   manual_trigger_before_ = false;
   have_sequence_ = false;
   detector_.reset();
+  arming_.reset();
   telemetry_.clear();
   telemetry_overwritten_ = 0;
   transitions_.clear();
@@ -104,6 +107,15 @@ Supervisor::Assessment Supervisor::assess(const TickInputs& in) noexcept {
   if (!std::isfinite(in.policy_action.a1) || !std::isfinite(in.policy_action.a2)) {
     a.add_fault(TickFlag::policy_not_finite, TransitionReason::policy_not_finite);
   }
+  // The vehicle's speed matters only to the arming rule; without that rule it is not required.
+  if (config_.arming.require_steady) {
+    const double v = in.vehicle.speed_mps;
+    if (!fresh(in.vehicle_timestamp, in.now, config_.vehicle_timeout_ms) || !std::isfinite(v) || v < 0.0) {
+      a.add_fault(TickFlag::vehicle_stale, TransitionReason::vehicle_stale);
+    } else {
+      a.vehicle_speed_mps = v;
+    }
+  }
   return a;
 }
 
@@ -131,10 +143,12 @@ TickOutput Supervisor::tick(const TickInputs& in) noexcept {
   }
 
   if (state_ != SupervisorState::responding) step_detector(a, out);
+  const bool armed = arming_.observe(state_ == SupervisorState::monitoring, a.vehicle_speed_mps);
+  if (armed) out.flags = static_cast<std::uint16_t>(out.flags | bit(TickFlag::detector_armed));
   if (state_ == SupervisorState::monitoring) {
     if (a.trigger_rose) {
       start_response(TransitionReason::manual_trigger);
-    } else if (has(out.flags, TickFlag::detector_fired)) {
+    } else if (armed && has(out.flags, TickFlag::detector_fired)) {
       start_response(TransitionReason::detector_fired);
     }
   }

@@ -8,7 +8,8 @@
 //                             starts on that tick: response step 1 is applied at once.
 //   responding -> monitoring  after N response steps, at the start of the next tick.
 //   any        -> failsafe    frame stale, policy command stale, NaN in the policy's action,
-//                             no usable e_t, or a response step with an unusable status.
+//                             no usable e_t, a response step with an unusable status, or (when
+//                             the arming rule needs the speed) the vehicle status stale.
 //   failsafe   -> monitoring  on the recovery_ticks-th healthy tick in a row; that tick is
 //                             already a monitoring tick (its action is the policy's).
 // The supervisor starts in failsafe: nothing is trusted before the inputs prove healthy.
@@ -18,8 +19,10 @@
 //   - it is frozen while responding (the responder got its contents at the trigger) and
 //     cleared when the response ends, either way. So after a response the detector must see M
 //     fresh errors before it can fire again, and never re-fires on the rise that triggered it;
-//   - in failsafe it keeps filling from usable e_t (a firing there is ignored), so monitoring
-//     can fire as soon as it resumes if the window is full by then.
+//   - in failsafe it keeps filling from usable e_t (a firing there is ignored);
+//   - a firing starts a response only while the detector is armed: its window held steady
+//     driving under the policy (detector_arming.hpp). After the start-up failsafe and after
+//     every response that takes M steady ticks at the least.
 
 #include <array>
 #include <cstddef>
@@ -29,6 +32,7 @@
 #include "algorithms/detection/emergency_detector.hpp"
 #include "hal/base/ring_buffer.hpp"
 #include "hal/ports/clock.hpp"
+#include "runtime/executive/detector_arming.hpp"
 #include "runtime/executive/observation_model.hpp"
 #include "runtime/executive/supervisor_config.hpp"
 #include "runtime/executive/supervisor_state.hpp"
@@ -62,6 +66,7 @@ class Supervisor {
   std::uint64_t ticks() const noexcept { return tick_; }
   std::size_t response_step() const noexcept { return response_step_; }  // last step applied
   const detection::EmergencyDetector& detector() const noexcept { return detector_; }
+  const DetectorArming& arming() const noexcept { return arming_; }
 
   // The newest records; when full the oldest are overwritten (and counted). Host code drains
   // them between ticks with try_pop.
@@ -85,6 +90,7 @@ class Supervisor {
   const hal::Clock* compute_clock_;
   SupervisorConfig config_{};
   detection::EmergencyDetector detector_;
+  DetectorArming arming_;
 
   SupervisorState state_ = SupervisorState::failsafe;
   std::uint64_t tick_ = 0;

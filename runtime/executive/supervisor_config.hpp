@@ -7,17 +7,20 @@
 #include <cstdint>
 
 #include "algorithms/detection/emergency_detector.hpp"
+#include "runtime/executive/detector_arming.hpp"
 
 namespace erm::executive {
 
 struct SupervisorConfig {
   detection::DetectorConfig detector{};
+  ArmingConfig arming{};  // when the detector may fire (detector_arming.hpp)
   // N: ticks the responder owns the actuators, counting the trigger tick. Configure the
   // responder with the same N (GpUcbResponder refuses steps beyond its own).
   std::size_t response_steps = 30;
   // Two periods at 20 Hz: one late or missing frame/command is tolerated, two are not.
   std::int64_t frame_timeout_ms = 100;
   std::int64_t policy_timeout_ms = 100;
+  std::int64_t vehicle_timeout_ms = 100;  // only checked when arming.require_steady
   // Healthy ticks in a row that end the failsafe (10 = 0.5 s at 20 Hz): an input that
   // flickers between good and bad keeps the vehicle braking.
   std::size_t recovery_ticks = 10;

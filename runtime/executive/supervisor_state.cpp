@@ -23,6 +23,7 @@ const char* to_string(TransitionReason reason) noexcept {
     case TransitionReason::observation_invalid: return "observation_invalid";
     case TransitionReason::responder_fault: return "responder_fault";
     case TransitionReason::inputs_recovered: return "inputs_recovered";
+    case TransitionReason::vehicle_stale: return "vehicle_stale";
   }
   return "unknown";
 }

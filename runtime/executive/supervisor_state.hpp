@@ -21,9 +21,12 @@ enum class TransitionReason : std::uint8_t {
   policy_stale,            // -> failsafe: policy command older than policy_timeout_ms, or dated after now
   policy_not_finite,       // -> failsafe: NaN/Inf in the policy's action
   observation_not_finite,  // -> failsafe: the model reported not_finite, or e_t is NaN/Inf
-  observation_invalid,     // -> failsafe: any other model failure, or e_t outside [0, 255^2]
+  observation_invalid,     // -> failsafe: any other model failure, or e_t outside [0, 12288]
   responder_fault,         // -> failsafe: a response step returned an unusable status
   inputs_recovered,        // failsafe -> monitoring after recovery_ticks healthy ticks in a row
+  vehicle_stale,           // -> failsafe: the arming rule needs the speed, and no vehicle status
+                           //    came within vehicle_timeout_ms (or dated after now), or its
+                           //    speed is NaN, infinite or negative
 };
 
 struct Transition {

@@ -13,6 +13,8 @@ const char* to_string(TickFlag flag) noexcept {
     case TickFlag::manual_trigger: return "manual_trigger";
     case TickFlag::detector_ready: return "detector_ready";
     case TickFlag::detector_fired: return "detector_fired";
+    case TickFlag::vehicle_stale: return "vehicle_stale";
+    case TickFlag::detector_armed: return "detector_armed";
   }
   return "unknown";
 }

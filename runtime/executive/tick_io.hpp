@@ -11,6 +11,7 @@
 #include "hal/types/action.hpp"
 #include "hal/types/image.hpp"
 #include "hal/types/time.hpp"
+#include "hal/types/vehicle_status.hpp"
 #include "runtime/executive/supervisor_state.hpp"
 
 namespace erm::executive {
@@ -22,6 +23,8 @@ struct TickInputs {
   hal::Action policy_action{};         // what the policy wants now
   hal::TimePoint policy_timestamp{};   // when that command was received
   bool manual_trigger = false;         // a response starts on its rising edge (the 30 km/h tests)
+  hal::VehicleStatus vehicle{};        // the vehicle's newest report of its motion
+  hal::TimePoint vehicle_timestamp{};  // when it was received
 };
 
 // Per-tick facts, one bit each, for telemetry and for tests that ask "why".
@@ -34,9 +37,11 @@ enum class TickFlag : std::uint16_t {
   responder_fault = 1u << 5,
   manual_trigger = 1u << 6,     // a rising edge was seen this tick (acted on or not)
   detector_ready = 1u << 7,     // the detector's window was full this tick
-  detector_fired = 1u << 8,
+  detector_fired = 1u << 8,     // the detector predicts an emergency (acted on only when armed)
+  vehicle_stale = 1u << 9,      // no vehicle status within vehicle_timeout_ms, or an implausible one
+  detector_armed = 1u << 10,    // the window held steady driving (detector_arming.hpp)
 };
-inline constexpr std::size_t kTickFlagCount = 9;
+inline constexpr std::size_t kTickFlagCount = 11;
 
 constexpr std::uint16_t bit(TickFlag flag) noexcept { return static_cast<std::uint16_t>(flag); }
 constexpr bool has(std::uint16_t flags, TickFlag flag) noexcept { return (flags & bit(flag)) != 0; }

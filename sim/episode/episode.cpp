@@ -34,6 +34,19 @@ ObstacleBody to_world(const ObstacleBody& local, const Pose2& pose) noexcept {
   return world;
 }
 
+// The farthest any part of the obstacle reaches from its centre on the ground plane.
+double obstacle_radius_m(const std::vector<ObstacleBody>& parts) noexcept {
+  double radius_m = 0.0;
+  for (const ObstacleBody& part : parts) {
+    if (part.is_cylinder) {
+      radius_m = std::max(radius_m, norm(part.cylinder.centre) + part.cylinder.radius_m);
+    } else {
+      for (const Vec2& corner : part.box.footprint.corners()) radius_m = std::max(radius_m, norm(corner));
+    }
+  }
+  return radius_m;
+}
+
 double signed_gap(const OrientedBox2& footprint, const ObstacleBody& part) noexcept {
   return part.is_cylinder
              ? signed_distance(footprint, Circle2{part.cylinder.centre, part.cylinder.radius_m})
@@ -60,10 +73,22 @@ const char* to_string(EndReason reason) noexcept {
   switch (reason) {
     case EndReason::running: return "running";
     case EndReason::collision: return "collision";
-    case EndReason::elapsed: return "elapsed";
     case EndReason::stopped: return "stopped";
+    case EndReason::passed: return "passed";
+    case EndReason::held_up: return "held_up";
+    case EndReason::elapsed: return "elapsed";
   }
   return "?";
+}
+
+EndRule EndRule::first_campaign() noexcept {
+  EndRule rule;
+  rule.standstill_speed_mps = 0.01;
+  rule.standstill_s = 1.0;
+  rule.standstill_gap_m = std::numeric_limits<double>::infinity();
+  rule.passing_ends = false;
+  rule.elapsed_is_success = true;
+  return rule;
 }
 
 Episode::Episode(const TownMap& map, const EpisodeSetup& setup, const VehicleParams& vehicle)
@@ -79,6 +104,9 @@ Episode::Episode(const TownMap& map, const EpisodeSetup& setup, const VehiclePar
   obstacle_pose_ = {obstacle_centre.x, obstacle_centre.y,
                     wrap_angle(road_pose.yaw_rad + setup.obstacle_yaw_rad)};
   for (const ObstacleBody& part : setup.obstacle_parts) obstacle_.push_back(to_world(part, obstacle_pose_));
+  // Passed: the ego centre is farther beyond the obstacle's centre than half the car plus the
+  // obstacle's radius, so no part of the footprint can still reach any part of the obstacle.
+  passed_at_m_ = -(0.5 * vehicle.length_m + obstacle_radius_m(setup.obstacle_parts));
 
   // The footprint centre on the lane centre, the rear axle behind it along the lane's heading.
   const double ego_s_m =
@@ -157,6 +185,16 @@ std::optional<HitKind> Episode::first_hit(const OrientedBox2& box) const noexcep
   return std::nullopt;
 }
 
+EndReason Episode::end_of_tick(double clearance_m) const noexcept {
+  const bool time_up = time_s() >= duration_s_ - 1e-9;
+  if (!has_obstacle()) return time_up ? EndReason::elapsed : EndReason::running;
+  const bool stood_long_enough = stopped_ticks_ > 0 && stopped_ticks_ * kControlPeriod_s >= end_rule_.standstill_s - 1e-9;
+  if (stood_long_enough && clearance_m <= end_rule_.standstill_gap_m) return EndReason::stopped;
+  if (end_rule_.passing_ends && obstacle_distance().along_lane_m < passed_at_m_) return EndReason::passed;
+  if (time_up) return end_rule_.elapsed_is_success ? EndReason::elapsed : EndReason::held_up;
+  return EndReason::running;
+}
+
 void Episode::mark_trigger() noexcept {
   if (outcome_.trigger_tick || !has_obstacle()) return;
   outcome_.trigger_tick = tick_;
@@ -199,14 +237,8 @@ StepResult Episode::step(const hal::Action& action, Driver driver) {
   }
   if (result.off_road && !outcome_.first_off_road_tick) outcome_.first_off_road_tick = tick_;
 
-  stopped_ticks_ = state_.speed_mps < kStoppedSpeed_mps ? stopped_ticks_ + 1 : 0;
-  if (!done()) {
-    if (stopped_ticks_ * kControlPeriod_s >= kStoppedEnd_s - 1e-9 && clearance_m <= standstill_end_clearance_m_) {
-      outcome_.end = EndReason::stopped;
-    } else if (time_s() >= duration_s_ - 1e-9) {
-      outcome_.end = EndReason::elapsed;
-    }
-  }
+  stopped_ticks_ = state_.speed_mps < end_rule_.standstill_speed_mps ? stopped_ticks_ + 1 : 0;
+  if (!done()) outcome_.end = end_of_tick(clearance_m);
 
   series_.push_back({tick_, time_s(), state_.pose, state_.speed_mps, applied, driver,
                      lane_lateral_m(), clearance_m});

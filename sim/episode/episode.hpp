@@ -16,10 +16,13 @@
 // - kerb strike (not terminal): a footprint corner at |lateral| >= the kerb's inner edge (3.5 m
 //   from the centreline).
 // - off road (not terminal): a footprint corner beyond the sidewalk's outer edge (5.8 m).
-// The run ends with a collision, when the episode length has elapsed, or when the car has stood
-// still for kStoppedEnd_s (by default anywhere; set_standstill_end_clearance limits that to
-// stops near the obstacle, a sensitivity study of the rule). Success = no collision (either of
-// the other two ends).
+// How a run ends is the EndRule (METHOD.md section 8, D4): a collision ends it as a failure; a
+// standstill with the front bumper within 10 m of the obstacle (it stopped in front of it) or
+// passing the obstacle ends it as a success at once; a standstill farther out does not end it
+// (the policy drives on); still going at the episode's end without passing is a failure, "held
+// up". The first campaign's rule (a 1 s standstill anywhere, and the episode's end, both
+// successes) stays selectable as EndRule::first_campaign(). Obstacle-free drives end only when
+// their time has elapsed.
 
 #include <cstdint>
 #include <limits>
@@ -40,14 +43,22 @@ class TownMap;  // sim/world/town_map.hpp; not included here (see episode_setup.
 // town_map.hpp next to scenario.hpp.
 const TownMap& nominal_town();
 
-// A car that has stood still this long ends the run (a stop in front of the obstacle is final).
-inline constexpr double kStoppedEnd_s = 1.0;
-// Below this the car counts as standing (the model stops exactly at 0).
-inline constexpr double kStoppedSpeed_mps = 0.01;
-
 enum class Driver : std::uint8_t { policy, responder };
 enum class HitKind : std::uint8_t { obstacle, building, pole, tree };
-enum class EndReason : std::uint8_t { running, collision, elapsed, stopped };
+// elapsed: an obstacle-free drive's time ran out, or (first-campaign rule) a run's.
+enum class EndReason : std::uint8_t { running, collision, stopped, passed, held_up, elapsed };
+
+// When a run with an obstacle ends, and whether that is a success (see the file comment).
+struct EndRule {
+  double standstill_speed_mps = 0.1;  // below this the car stands
+  double standstill_s = 0.0;          // standing this long ends the run (0: the first such tick)
+  double standstill_gap_m = 10.0;     // ... only with the front bumper this close to the obstacle
+  bool passing_ends = true;           // passing the obstacle ends the run as a success
+  bool elapsed_is_success = false;    // false: the episode's end without passing is "held up"
+
+  static EndRule paper() noexcept { return {}; }  // D4
+  static EndRule first_campaign() noexcept;       // 1 s at < 0.01 m/s anywhere; elapsed = success
+};
 
 const char* to_string(HitKind kind) noexcept;
 const char* to_string(EndReason reason) noexcept;
@@ -81,7 +92,9 @@ struct TickRecord {
 
 struct Outcome {
   EndReason end = EndReason::running;
-  bool success() const noexcept { return end == EndReason::elapsed || end == EndReason::stopped; }
+  bool success() const noexcept {
+    return end == EndReason::stopped || end == EndReason::passed || end == EndReason::elapsed;
+  }
   std::optional<Collision> collision;
   std::uint32_t ticks = 0;
   std::optional<std::uint32_t> first_kerb_strike_tick;
@@ -123,9 +136,9 @@ class Episode {
   StepResult step(const hal::Action& action, Driver driver = Driver::policy);
   // Records the obstacle distance now as the "at trigger" distance (the first call counts).
   void mark_trigger() noexcept;
-  // A standstill ends the run only while the footprint's clearance to the obstacle is at most
-  // `clearance_m` (infinity, the default: wherever the car stands). Elsewhere the run goes on.
-  void set_standstill_end_clearance(double clearance_m) noexcept { standstill_end_clearance_m_ = clearance_m; }
+  // The rule that ends runs with an obstacle (default EndRule::paper()).
+  void set_end_rule(const EndRule& rule) noexcept { end_rule_ = rule; }
+  const EndRule& end_rule() const noexcept { return end_rule_; }
 
   bool done() const noexcept { return outcome_.end != EndReason::running; }
   const Outcome& outcome() const noexcept { return outcome_; }
@@ -155,6 +168,7 @@ class Episode {
   std::optional<HitKind> first_hit(const OrientedBox2& footprint) const noexcept;
   double obstacle_clearance(const OrientedBox2& footprint) const noexcept;
   double lane_lateral_m() const noexcept;
+  EndReason end_of_tick(double clearance_m) const noexcept;
 
   const TownMap* map_;
   VehicleModel model_;
@@ -164,11 +178,12 @@ class Episode {
   double duration_s_ = 0.0;
   std::uint32_t tick_ = 0;
   std::uint32_t stopped_ticks_ = 0;
-  double standstill_end_clearance_m_ = std::numeric_limits<double>::infinity();
+  EndRule end_rule_{};
   EpisodeSetup setup_;
   std::vector<ObstacleBody> obstacle_;
   Pose2 obstacle_pose_;
   double obstacle_s_m_ = 0.0;
+  double passed_at_m_ = 0.0;  // along-lane distance (negative) beyond which the car has passed
   Outcome outcome_;
   std::vector<TickRecord> series_;
 };

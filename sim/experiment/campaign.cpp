@@ -32,7 +32,8 @@ RunSpec run_spec(const CampaignConfig& config, const Scenario& scenario, const s
   spec.responder = responder;
   spec.bo = config.bo;
   spec.manual_trigger_distance_m = config.manual_trigger_distance_m;
-  spec.standstill_end_clearance_m = config.standstill_end_clearance_m;
+  spec.end_rule = config.end_rule;
+  spec.arming = config.arming;
   spec.vehicle = config.vehicle;
   spec.camera_sees_obstacle = config.camera_sees_obstacle;
   return spec;

@@ -23,7 +23,8 @@ struct CampaignConfig {
   std::map<char, double> ule;           // per location (Test 1)
   bo::ResponderConfig bo{};             // the GP-UCB responder's free choices
   double manual_trigger_distance_m = -1.0;  // Test 2; negative: each scenario file's
-  double standstill_end_clearance_m = std::numeric_limits<double>::infinity();  // RunSpec's
+  EndRule end_rule = EndRule::paper();                                           // RunSpec's
+  executive::ArmingConfig arming{};                                              // RunSpec's
   VehicleParams vehicle{};                                                       // RunSpec's
   bool camera_sees_obstacle = true;                                              // RunSpec's
 };

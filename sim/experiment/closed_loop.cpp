@@ -17,7 +17,7 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   Simulator& simulator = world.simulator;
   Episode& episode = simulator.episode();
   Autopilot& autopilot = world.autopilot;
-  episode.set_standstill_end_clearance(spec.standstill_end_clearance_m);
+  episode.set_end_rule(spec.end_rule);
   if (!spec.camera_sees_obstacle) simulator.hide_obstacle_from_camera();
 
   const std::uint64_t responder_seed = spec.seed * 1'000'003ULL + spec.replication;
@@ -31,6 +31,7 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   // Test 2 never uses the detector: a threshold no extrapolation reaches.
   config.detector.ule = spec.trigger == TriggerMode::detector ? spec.ule : 1e12;
   config.recovery_ticks = 1;
+  config.arming = spec.arming;
   if (supervisor.configure(config) != base::Status::ok) throw std::runtime_error("invalid supervisor configuration");
 
   RunRecord record;
@@ -57,6 +58,8 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
     in.policy_action = autopilot.act(episode.vehicle());
     in.policy_timestamp = now;
     in.manual_trigger = spec.trigger == TriggerMode::manual && episode.obstacle_distance().along_lane_m <= manual_distance_m;
+    in.vehicle = vehicle_status(episode.vehicle());
+    in.vehicle_timestamp = now;
     const auto start = std::chrono::steady_clock::now();
     const executive::TickOutput out = supervisor.tick(in);
     const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();

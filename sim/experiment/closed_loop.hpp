@@ -22,6 +22,7 @@
 
 #include "algorithms/bo/gp_ucb_responder.hpp"
 #include "algorithms/bo/responder.hpp"
+#include "runtime/executive/detector_arming.hpp"
 #include "runtime/executive/observation_model.hpp"
 #include "sim/episode/episode.hpp"
 #include "sim/scenario/scenario.hpp"
@@ -46,9 +47,11 @@ struct RunSpec {
   // Test 2's trigger, along the lane, centre to centre; negative: the scenario file's. Another
   // distance is a sensitivity study, not the paper's protocol.
   double manual_trigger_distance_m = -1.0;
-  // A standstill ends the run only within this clearance of the obstacle (Episode); infinity,
-  // the default: anywhere. A finite value is a sensitivity study of that rule.
-  double standstill_end_clearance_m = std::numeric_limits<double>::infinity();
+  // How the run ends (METHOD.md section 8, D4); EndRule::first_campaign() is a sensitivity study.
+  EndRule end_rule = EndRule::paper();
+  // When the detector may fire (runtime/executive/detector_arming.hpp); require_steady = false
+  // (armed whenever the window is full) is the first campaign's rule.
+  executive::ArmingConfig arming{};
   // The car; another plant (with_instant_actuators) is a sensitivity study, not the paper's.
   VehicleParams vehicle{};
   // false: the camera does not see the obstacle (Simulator::hide_obstacle_from_camera), a study
@@ -63,7 +66,7 @@ struct RunRecord {
   double target_speed_kmh = 0.0;
   std::uint32_t replication = 0;
   bool success = false;
-  std::string end;               // elapsed, stopped, collision
+  std::string end;               // stopped, passed, held_up, collision (elapsed: first-campaign rule)
   std::string collision_with;    // when end == collision
   double collision_speed_mps = 0.0;
   bool triggered = false;

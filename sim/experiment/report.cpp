@@ -81,29 +81,27 @@ void write_gap_table(std::ostream& out, const std::vector<std::string>& responde
   }
 }
 
-// How the successes ended: the episode's time elapsed, or the car stood still (sim/episode:
-// kStoppedEnd_s), each by the car's closest approach to the obstacle. A success that never came
-// within 10 m did not meet the obstacle: the car was held up far short, typically braking on
-// false alarms, until a standstill or the episode's end.
-void write_success_end_table(std::ostream& out, const std::vector<std::string>& responders,
-                             const std::vector<RunRecord>& records) {
-  constexpr double kBands_m[] = {2.0, 10.0};
-  out << "How the successes ended, by the closest approach to the obstacle:\n\n"
-         "| responder | successes | time elapsed, < 2 m | 2–10 m | ≥ 10 m | stopped, < 2 m | 2–10 m | ≥ 10 m |\n"
+// How the runs ended (sim/episode's EndRule): stopped in front of the obstacle, passed it, held
+// up (still short of it when the episode's time ran out: braking on false alarms, a failure),
+// or a collision with the obstacle or with anything else. "elapsed" appears only under the
+// first campaign's rule, where the episode's end was a success.
+void write_end_table(std::ostream& out, const std::vector<std::string>& responders,
+                     const std::vector<RunRecord>& records) {
+  const char* const kEnds[] = {"stopped", "passed", "held_up", "elapsed"};
+  out << "How the runs ended:\n\n"
+         "| responder | runs | stopped in front | passed | held up | hit the obstacle | hit something else | time elapsed |\n"
          "|---|---|---|---|---|---|---|---|\n";
   for (const auto& responder : responders) {
-    int successes = 0;
-    int cells[2][3] = {};  // [elapsed, stopped][< 2, 2-10, >= 10 m]
+    int runs = 0, hit_obstacle = 0, hit_other = 0;
+    int ends[std::size(kEnds)] = {};
     for (const auto& r : records) {
-      if (r.responder != responder || !r.success) continue;
-      ++successes;
-      const int band = r.min_clearance_m < kBands_m[0] ? 0 : r.min_clearance_m < kBands_m[1] ? 1 : 2;
-      ++cells[r.end == "stopped" ? 1 : 0][band];
+      if (r.responder != responder) continue;
+      ++runs;
+      if (r.end == "collision") ++(r.collision_with == "obstacle" ? hit_obstacle : hit_other);
+      for (std::size_t k = 0; k < std::size(kEnds); ++k) ends[k] += r.end == kEnds[k] ? 1 : 0;
     }
-    out << "| " << responder << " | " << successes;
-    for (const auto& end : cells)
-      for (int n : end) out << " | " << n;
-    out << " |\n";
+    out << "| " << responder << " | " << runs << " | " << ends[0] << " | " << ends[1] << " | " << ends[2] << " | "
+        << hit_obstacle << " | " << hit_other << " | " << ends[3] << " |\n";
   }
 }
 
@@ -256,6 +254,10 @@ void print_table(std::ostream& out, const CampaignConfig& config, const Campaign
 
 void write_markdown(std::ostream& out, const CampaignConfig& config, const CampaignSummary& s,
                     const std::vector<RunRecord>& records) {
+  if (!s.false_alarms.empty()) {
+    write_false_alarms_markdown(out, s.false_alarms);
+    return;
+  }
   out << "| scenario |";
   for (const auto& r : s.responders) out << " " << r << " |";
   out << "\n|---|";
@@ -287,7 +289,7 @@ void write_markdown(std::ostream& out, const CampaignConfig& config, const Campa
         << " µs monitoring (medians of run means)\n";
   }
   out << "\n";
-  write_success_end_table(out, s.responders, records);
+  write_end_table(out, s.responders, records);
   out << "\n";
   write_early_rate_table(out, s, records);
   if (!s.obstacle_shares.empty()) write_obstacle_share_table(out, s);
@@ -303,9 +305,7 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
       .field("trigger", config.speed_kmh > 25.0 ? "manual" : "detector").field("seed", config.seed)
       .field("model", config.model_path).field("wall_s", wall_s)
       .field("manual_trigger_distance_m", config.manual_trigger_distance_m)
-      // -1: a standstill ends a run wherever the car stands (the default rule)
-      .field("standstill_end_clearance_m",
-             std::isfinite(config.standstill_end_clearance_m) ? config.standstill_end_clearance_m : -1.0);
+      .field("end_rule", config.end_rule.passing_ends ? "paper" : "first-campaign");
   json.key("actuators").begin_object().field("throttle_lag_s", config.vehicle.throttle_lag_s)
       .field("brake_lag_s", config.vehicle.brake_lag_s).field("steer_lag_s", config.vehicle.steer_lag_s)
       .field("max_steer_rate_radps", config.vehicle.max_steer_rate_radps).end_object();
@@ -329,6 +329,13 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
       json.begin_object().field("responder", h.responder).field("shared_draws", p.draws).field("rate_below_pick", p.below)
           .field("successes", p.successes).field("successes_below_pick", p.successes_below).end_object();
     }
+    json.end_array();
+  }
+  if (!s.false_alarms.empty()) {
+    json.key("false_alarms").begin_array();
+    for (const FalseAlarms& f : s.false_alarms)
+      json.begin_object().field("approach", f.label).field("drives", f.drives).field("fired", f.fired)
+          .field("fired_pct", f.fired_pct()).field("first_fire_centre_m_p50", f.first_fire_centre_m_p50).end_object();
     json.end_array();
   }
   if (!s.obstacle_shares.empty()) {

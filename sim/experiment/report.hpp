@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "sim/experiment/campaign.hpp"
+#include "sim/experiment/false_alarms.hpp"
 
 namespace erm::sim {
 
@@ -35,6 +36,7 @@ struct CampaignSummary {
   std::vector<std::vector<CellSummary>> cells;  // [scenario][responder]
   std::vector<double> average_pct;              // per responder, mean over scenarios
   std::vector<ObstacleShare> obstacle_shares;   // empty unless the study ran (--obstacle-share)
+  std::vector<FalseAlarms> false_alarms;        // empty unless the study ran (--false-alarms)
 };
 
 CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRecord>& records);

@@ -1,7 +1,7 @@
 #pragma once
 // The detection thresholds file (runtime/models/vae.thresholds.json, toolchain/ship-model.sh):
 //   {"format": "erm-thresholds/1", ..., "locations": {"A": {"ule": 248.6, "ule_detector": 427.1, ...}, ...}}
-// ULe per location letter, on the 0-255 e_t scale, under one of several keys:
+// ULe per location letter, on e_t (summed squared error on [0, 1]), under one of several keys:
 //   ule           the paper's recipe: the rho = 0.995 quantile of a Burr III fit to nominal e_t
 //   ule_detector  the lowest ULe at which the detector did not fire on any nominal run (its
 //                 statistic's maximum there, + 5 %): a threshold for the detector, not for e_t

@@ -13,6 +13,8 @@ void VehiclePlant::publish(hal::TimePoint now) noexcept {
   codec::PolicyCommand policy;
   policy.action = world_.autopilot.act(episode.vehicle());
   if (bus_.try_send(codec::encode(policy, policy_counter_.next())) != base::Status::ok) ++counters_.send_failed;
+  if (bus_.try_send(codec::encode(vehicle_status(episode.vehicle()), status_counter_.next())) != base::Status::ok)
+    ++counters_.send_failed;
   if (manual_trigger_distance_m_ >= 0.0) {
     codec::TestTrigger trigger;
     trigger.manual_trigger = episode.obstacle_distance().along_lane_m <= manual_trigger_distance_m_;

@@ -1,11 +1,13 @@
 #pragma once
 // The simulated vehicle as the firmware sees it over CAN: the policy ECU (the autopilot, the
 // trained policy's stand-in) sends its command, the test bench sends the manual trigger, the
-// camera publishes its frame, and the actuators take the firmware's actuator command, each
+// vehicle's sensors send its motion (VehicleStatus), the camera publishes its frame, and the
+// actuators take the firmware's actuator command, each
 // message checked as a real actuator gateway would (ID, length, CRC, alive counter).
 //
 // One tick of the plant, around the firmware's tick at the same instant:
-//   publish(now)  the camera frame of the current state, the policy command, the test trigger
+//   publish(now)  the camera frame of the current state, the policy command, the vehicle
+//                 status, the test trigger
 //   advance()     the newest accepted actuator command drives the next 50 ms of physics
 // With no accepted command since the last advance, the actuators apply their own safe state
 // (full brake, wheels straight) and count it: the firmware must never be silently bypassed.
@@ -25,7 +27,7 @@ struct PlantCounters {
   std::uint64_t actuator_accepted = 0;
   std::uint64_t actuator_rejected = 0;   // format, CRC or alive counter
   std::uint64_t actuator_missing = 0;    // ticks without an accepted command: safe state applied
-  std::uint64_t send_failed = 0;         // policy or trigger frames the bus refused
+  std::uint64_t send_failed = 0;         // policy, status or trigger frames the bus refused
 };
 
 class VehiclePlant {
@@ -54,6 +56,7 @@ class VehiclePlant {
   codec::ActuatorCommand applied_{};
   codec::AliveCounter policy_counter_;
   codec::AliveCounter trigger_counter_;
+  codec::AliveCounter status_counter_;
   codec::AliveCounterCheck actuator_sequence_;
   PlantCounters counters_{};
 };

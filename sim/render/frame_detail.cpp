@@ -25,7 +25,7 @@ double box_blur_3x3_error(const hal::Image& frame) noexcept {
       }
     }
   }
-  return sum_sq / static_cast<double>(hal::kImageValues);
+  return sum_sq / (255.0 * 255.0);  // on [0, 1], summed, as e_t
 }
 
 }  // namespace erm::sim

@@ -22,4 +22,13 @@ struct Lighting {
 Lighting make_lighting(double sun_elevation_deg, double sun_azimuth_deg, double brightness,
                        double haze) noexcept;
 
+// The paper suite's one fixed light (METHOD.md section 8, D3; the scenario files in
+// sim/scenarios fix their ranges to these): the middle of the drawn ranges.
+struct FixedLight {
+  static constexpr double sun_elevation_deg = 45.0;
+  static constexpr double sun_azimuth_deg = 30.0;
+  static constexpr double brightness = 1.0;
+  static constexpr double haze = 0.1;
+};
+
 }  // namespace erm::sim

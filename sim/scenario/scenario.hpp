@@ -78,7 +78,7 @@ struct Randomisation {
 
 // The paper's values for this scenario (Table D2), used as defaults by the experiments.
 struct PaperDefaults {
-  double ule = 0.0;  // detection threshold on e_t, 0-255 scale
+  double ule = 0.0;  // detection threshold on e_t (summed squared error on [0, 1])
   int replications_20kmh = 0;
   int replications_30kmh = 0;
 };

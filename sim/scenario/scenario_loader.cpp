@@ -168,7 +168,7 @@ Scenario parse(const cli::JsonValue& document, const std::string& path) {
 
   const JsonField paper = root.at("paper");
   paper.allow_only({"ule", "replications_20kmh", "replications_30kmh"});
-  s.paper.ule = paper.at("ule").number_in(0.0, 65025.0);  // e_t's range on the 0-255 scale
+  s.paper.ule = paper.at("ule").number_in(0.0, 12288.0);  // e_t's range (METHOD.md D1)
   s.paper.replications_20kmh = static_cast<int>(paper.at("replications_20kmh").integer_in(1, 10000));
   s.paper.replications_30kmh = static_cast<int>(paper.at("replications_30kmh").integer_in(1, 10000));
 

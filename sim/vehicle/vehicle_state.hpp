@@ -5,6 +5,7 @@
 // radius of the reference point is exactly L / tan(delta). Pure pursuit, the autopilot's lane
 // keeper, is stated for the rear axle too.
 
+#include "hal/types/vehicle_status.hpp"
 #include "sim/geometry/pose.hpp"
 
 namespace erm::sim {
@@ -19,5 +20,10 @@ struct VehicleState {
   double brake = 0.0;           // delivered brake fraction in [0, 1] (lagged)
   double odometer_m = 0.0;      // path length driven
 };
+
+// What the car's own sensors report of this state (CAN message VehicleStatus).
+inline hal::VehicleStatus vehicle_status(const VehicleState& state) noexcept {
+  return {state.speed_mps, state.yaw_rate_radps, state.steer_angle_rad};
+}
 
 }  // namespace erm::sim

@@ -64,6 +64,8 @@ int tick_bench(int argc, const char* const* argv) {
     in.policy_action = {0.5 + 0.1 * rng.uniform(), 0.5};
     in.policy_timestamp = now;
     in.manual_trigger = trigger;
+    in.vehicle.speed_mps = 5.56;  // cruising at 20 km/h: the detector stays armed
+    in.vehicle_timestamp = now;
     const auto start = Clock::now();
     const executive::TickOutput out = supervisor->tick(in);
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();

@@ -15,7 +15,7 @@ json_field() {  # json_field JSON KEY: the value of a top-level key
 
 check "help" bash -c "\"$bin\" --help | grep -q -- --print-config"
 table=$("$bin" --config runtime/ecu/erm-ecu.conf --print-config)
-for name in model.path detector.ule detector.window response.responder response.length_scale failsafe.policy_timeout_ms loop.period_ms rt.fifo_priority; do
+for name in model.path detector.ule detector.window detector.arm_when_steady failsafe.vehicle_timeout_ms response.responder response.length_scale failsafe.policy_timeout_ms loop.period_ms rt.fifo_priority; do
   check "print-config lists $name" grep -qF "$name = " <<<"$table"
 done
 ule_a=$(python3 -c 'import json; print("%.4g" % json.load(open("runtime/models/vae.thresholds.json"))["locations"]["A"]["ule"])')
@@ -41,7 +41,7 @@ check "run repeats (apart from timing)" test "$(json_field "$out" ticks) $(json_
 # Test 2's manual trigger from the test bench at 30 km/h.
 out=$("$bin" --set response.responder=brake --scenario 1 --speed 30 --json)
 check "manual trigger at 30 km/h: one response" test "$(json_field "$out" responses)" -eq 1
-check "manual trigger at the scenario's 9 m" python3 -c "import sys; d=float(sys.argv[1]); assert 8.0 < d <= 9.0, d" "$(json_field "$out" trigger_centre_m)"
+check "manual trigger at the scenario's 12 m (D5)" python3 -c "import sys; d=float(sys.argv[1]); assert 11.0 < d <= 12.0, d" "$(json_field "$out" trigger_centre_m)"
 
 # Real time: a few ticks on CLOCK_MONOTONIC (no timing asserted here; that is erm-bench's job).
 out=$("$bin" --scenario 1 --realtime --ticks 6 --json)

@@ -110,11 +110,11 @@ expect_error 2 'first-action: expected neutral, policy or random' -- "$sim_bin" 
 expect_error 2 'responders: unknown responder .fly.' -- "$sim_bin" experiment --suite "$work/one" \
   --model "$work/m.ermq" --thresholds "$work/thresholds.json" --responders bo,fly
 expect_error 2 'speed: must be 20 or 30, got 25' -- "$sim_bin" experiment --suite "$work/one" --speed 25
-expect_error 2 'standstill-end: must be in \[0, 100\] m, got -1' -- "$sim_bin" experiment --suite "$work/one" \
-  --model "$work/m.ermq" --thresholds "$work/thresholds.json" --standstill-end -1
+expect_error 2 "end-rule: expected paper or first-campaign, got 'late'" -- "$sim_bin" experiment --suite "$work/one" \
+  --model "$work/m.ermq" --thresholds "$work/thresholds.json" --end-rule late
 expect_error 2 "hold-ticks: expected an integer in \\[1, 30\\], got '0'" -- "$sim_bin" experiment --suite "$work/one" \
   --model "$work/m.ermq" --thresholds "$work/thresholds.json" --hold-ticks 0
-check "experiment JSON records the standstill rule (-1: anywhere)" grep -q '"standstill_end_clearance_m": -1' "$work/t1.json"
+check "experiment JSON records the end rule (D4 by default)" grep -q '"end_rule": "paper"' "$work/t1.json"
 check "experiment JSON records the typical actuators" grep -q '"steer_lag_s": 0.1,' "$work/t1.json"
 "$sim_bin" experiment --suite "$work/one" --reps 1 --responders brake,hold:0:1,hold:1:0,hold:0.5:0.5 --model "$work/m.ermq" \
   --thresholds "$work/thresholds.json" --actuators instant --json "$work/t1_instant.json" \

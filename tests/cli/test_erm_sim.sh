@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # erm-sim end to end: the contact sheet is written, frames of a scenario and of a bare pose are
 # rendered, a run without a response collides (the paper's worst case), runs are reproducible,
-# bad input gives one line and a non-zero exit, and the fixed-lighting suite differs from the
-# paper's only in its lighting.
+# bad input gives one line and a non-zero exit, and the robustness suite differs from the
+# paper's only in its lighting (drawn per run there, one fixed light here: METHOD.md D3).
 # usage: test_erm_sim.sh BIN_DIR SCENARIO_DIR
 set -u
 source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
@@ -57,15 +57,14 @@ err=$("$bin" dataset --frames 40 --perturbed-share 1.5 --out "$work/x.ermds" 2>&
 check "perturbed share out of range: exit 2, named" bash -c "[ $status -eq 2 ] && grep -q -- '--perturbed-share' <<<'$err'"
 check "plot" "$bin" plot --file "$scenarios/scenario_6.json" --responder random --seed 4 --out "$work/plot.png"
 check "plot is a PNG" bash -c "head -c 8 '$work/plot.png' | od -An -tx1 | grep -q '89 50 4e 47 0d 0a 1a 0a'"
-# The lighting sensitivity study's suite: the same scenarios with only the four lighting
-# ranges fixed, and each file still loads.
-check "fixed-lighting suite" "$scenarios/../../toolchain/fixed-lighting-suite.sh" "$work/fixed" "$scenarios"
+# The robustness suite: the same scenarios with the four lighting ranges drawn per run, and each
+# file still loads.
 for file in "$scenarios"/scenario_*.json; do
   name=$(basename "$file")
-  check "$name under a fixed light: only the four lighting lines differ" \
-    test "$(diff "$file" "$work/fixed/$name" | grep -c '^>')" -eq 4
+  check "$name: the robustness suite's differs only in the four lighting lines" \
+    test "$(diff "$file" "$scenarios/robustness/$name" | grep -c '^>')" -eq 4
 done
-check "a fixed-light scenario loads and renders" "$bin" render --scenario "$work/fixed/scenario_9.json" --out "$work/fixed9.png"
+check "a robustness scenario loads and renders" "$bin" render --scenario "$scenarios/robustness/scenario_9.json" --out "$work/drawn9.png"
 check "help" "$bin" --help
 
 finish

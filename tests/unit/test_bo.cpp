@@ -13,6 +13,7 @@
 #include "algorithms/bo/gp_ucb_responder.hpp"
 #include "algorithms/bo/responder_factory.hpp"
 #include "algorithms/bo/schedules.hpp"
+#include "algorithms/gp/gp_tick_fit.hpp"
 #include "tests/support/acquisition_reference.hpp"
 #include "tests/support/alloc_counter.hpp"
 
@@ -75,6 +76,18 @@ std::vector<ActionPoint> closed_loop(Responder& responder, RateOf rate_of, doubl
 }
 
 double distance(const ActionPoint& a, const ActionPoint& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
+
+// The responder as it was before METHOD.md's decision D2: the GP's mean fixed at zero. The
+// search tests below are about that variant: with a zero mean every action tried while the
+// error rises (target > 0) looks worse than any untried one (mu = 0 there), and that is what
+// makes the responder jump on until it finds falling errors. The default ML constant mean
+// predicts the data's average for untried actions instead (see its own test below).
+ResponderConfig zero_mean_config() {
+  ResponderConfig config;
+  config.gp.mean_kind = erm::gp::MeanKind::fixed;
+  config.gp.prior_mean = 0.0;
+  return config;
+}
 
 }  // namespace
 
@@ -167,6 +180,8 @@ TEST_CASE("responder: GP data are the applied actions with their penalised rates
   REQUIRE(r.trace().step == 4);
   REQUIRE(r.trace().points == 3);
   REQUIRE(r.trace().beta == Approx(0.0448));  // t = i - 1 = 3
+  REQUIRE(r.trace().mean == r.gp().constant_mean());  // the ML constant of these targets
+  REQUIRE(r.trace().mean != 0.0);
 }
 
 TEST_CASE("responder: the first action follows the configured policy") {
@@ -281,6 +296,59 @@ TEST_CASE("responder steps allocate nothing over whole responses") {
   REQUIRE(scope.allocations() == 0);
 }
 
+TEST_CASE("responder, fitted hyperparameters: bounded, reset per response, allocation-free") {
+  ResponderConfig config;
+  config.fit_hyperparameters = true;
+  REQUIRE(std::string(validate(config)).empty());
+  GpUcbResponder r;
+  REQUIRE(r.configure(config) == Status::ok);
+  const auto configured = config.gp.kernel;
+  const std::size_t max_evaluations = 2 + config.fit_iterations * (erm::gp::kTickFitMaxHalvings + 1);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<double> errors(30 * 3);
+  for (double& e : errors) e = 30.0 + noise(rng);
+  const std::vector<double> before(14, 30.0);
+  std::size_t k = 0, fitted_steps = 0, bounded = 0, kernel_moved = 0, reset = 0;
+  erm::test::AllocationScope scope;  // no Catch2 assertion inside: counted, checked after
+  for (int response = 0; response < 3; ++response) {
+    r.begin(before);
+    const auto& kernel = r.gp().config().kernel;
+    reset += kernel.length_scales == configured.length_scales && kernel.signal_variance == configured.signal_variance;
+    for (int i = 0; i < 30; ++i) {
+      (void)r.step(errors[k++], {0.5, 0.5});
+      if (r.gp().size() < 2) continue;
+      ++fitted_steps;
+      bounded += r.trace().fit_evaluations <= max_evaluations;  // 0 where the warm start had converged
+      kernel_moved += r.gp().config().kernel.signal_variance != configured.signal_variance;
+    }
+  }
+  const std::uint64_t allocations = scope.allocations();
+  REQUIRE(allocations == 0);
+  {
+    erm::test::AllocationScope positive_control;  // the counter does see heap use
+    std::vector<double> copy = before;
+    REQUIRE(positive_control.allocations() >= 1);
+  }
+  REQUIRE(reset == 3);
+  REQUIRE(fitted_steps == 3 * 28);  // points from step 3 on
+  REQUIRE(bounded == fitted_steps);
+  REQUIRE(kernel_moved == fitted_steps);
+
+  // Off (the default): no fit, the configured kernel throughout.
+  GpUcbResponder plain;
+  plain.begin(before);
+  for (int i = 0; i < 10; ++i) (void)plain.step(errors[static_cast<std::size_t>(i)], {0.5, 0.5});
+  REQUIRE(plain.trace().fit_evaluations == 0);
+  REQUIRE(plain.gp().config().kernel.signal_variance == configured.signal_variance);
+
+  ResponderConfig bad = config;
+  bad.fit_iterations = 0;
+  REQUIRE(std::string(validate(bad)) == "fit_iterations must be in [1, 50]");
+  bad.fit_iterations = 51;
+  REQUIRE(r.configure(bad) == Status::invalid_argument);
+}
+
 TEST_CASE("acquisition maximiser finds the global maximum of random GP states") {
   // Against the best of a 201 x 201 grid polished by NLopt multi-start (tests/support). A miss:
   // the maximiser's value below the reference by more than 1e-6 of the acquisition's range.
@@ -307,6 +375,38 @@ TEST_CASE("acquisition maximiser finds the global maximum of random GP states") 
     const AcquisitionMaximum ours = maximiser.maximise(acquisition);
     const erm::test::ReferenceMaximum ref = erm::test::reference_maximum(gp, beta);
     // The value the maximiser reports is the acquisition at the point it returns.
+    REQUIRE(ours.value == Approx(erm::test::reference_ucb(gp, beta, ours.at)).margin(1e-12));
+    const double shortfall = (ref.value - ours.value) / std::max(ref.range, 1e-300);
+    worst_shortfall = std::max(worst_shortfall, shortfall);
+    if (shortfall > 1e-6) ++misses;
+  }
+  CAPTURE(worst_shortfall);
+  REQUIRE(misses == 0);
+}
+
+TEST_CASE("acquisition maximiser finds the global maximum of random GP states with the ML mean") {
+  // As the test above, with the GP's constant mean at its ML value (the responder's default):
+  // the scan adds that mean to every candidate, the refinement and the reference read it
+  // through the posterior.
+  constexpr int kStates = 300;
+  ResponseGp gp;
+  auto config = gp.config();
+  config.mean_kind = erm::gp::MeanKind::ml_constant;
+  REQUIRE(gp.configure(config) == Status::ok);
+  AcquisitionMaximiser maximiser;
+  const ExplorationSchedule schedule;
+  std::mt19937_64 rng(2025);
+  std::uniform_int_distribution<std::size_t> points(1, 29);
+  std::uniform_real_distribution<double> beta_range(0.0, 0.07);
+  int misses = 0;
+  double worst_shortfall = 0.0;
+  for (int k = 0; k < kStates; ++k) {
+    const std::size_t n = points(rng);
+    random_response_state(gp, rng, n);
+    const double beta = k % 3 == 2 ? beta_range(rng) : schedule(n);
+    UcbAcquisition acquisition(gp, beta);
+    const AcquisitionMaximum ours = maximiser.maximise(acquisition);
+    const erm::test::ReferenceMaximum ref = erm::test::reference_maximum(gp, beta);
     REQUIRE(ours.value == Approx(erm::test::reference_ucb(gp, beta, ours.at)).margin(1e-12));
     const double shortfall = (ref.value - ours.value) / std::max(ref.range, 1e-300);
     worst_shortfall = std::max(worst_shortfall, shortfall);
@@ -365,15 +465,18 @@ double bowl_rate(const ActionPoint& a, const ActionPoint& optimum, double radius
 
 }  // namespace
 
-TEST_CASE("responder finds where a bowl-shaped error-rate falls") {
+TEST_CASE("responder, zero mean: finds where a bowl-shaped error-rate falls") {
   // 40 seeds, a* uniform in [0.1, 0.9]^2 but outside the disc around the neutral first action.
   // Measured when written: first step inside the disc 2..12 (median 7), steps inside 4..9.
   // Required: inside by step 20 and at least 2 steps inside, in every seed.
+  // The zero mean (zero_mean_config): the search this asks for is the zero mean's jumping
+  // away. With the default ML mean the responder found the disc in 19 of these 40 seeds.
   constexpr double kRadius = 0.3;
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     const ActionPoint optimum = bowl_optimum(seed, kRadius);
     auto bowl = [&](const ActionPoint& a, std::size_t) { return bowl_rate(a, optimum, kRadius); };
     GpUcbResponder r;
+    REQUIRE(r.configure(zero_mean_config()) == Status::ok);
     const auto actions = closed_loop(r, bowl, 0.05, seed);
     std::size_t first_inside = 99, inside = 0;
     for (std::size_t i = 0; i < actions.size(); ++i) {
@@ -410,7 +513,8 @@ TEST_CASE("responder, centred targets: stays where the error falls instead of ju
   // The bowl of the test above (falling inside a disc of radius 0.3, rising outside), 40
   // seeds: steps inside the disc over the response, for the zero mean and the centred variant.
   // Measured when written: 238 and 365 of 1,200 steps; centred more in 19 seeds. Required: 1.3
-  // times as many, and more in at least 15 seeds.
+  // times as many, and more in at least 15 seeds. Both arms on the zero mean: centring is the
+  // remedy for that mean (with the ML constant mean it changes no action).
   constexpr double kRadius = 0.3;
   std::size_t inside_zero = 0, inside_centred = 0, seeds_centred_more = 0;
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
@@ -418,7 +522,7 @@ TEST_CASE("responder, centred targets: stays where the error falls instead of ju
     auto bowl = [&](const ActionPoint& a, std::size_t) { return bowl_rate(a, optimum, kRadius); };
     std::size_t counts[2] = {0, 0};
     for (int centred = 0; centred < 2; ++centred) {
-      ResponderConfig config;
+      ResponderConfig config = zero_mean_config();
       config.centre_targets = centred == 1;
       GpUcbResponder r;
       REQUIRE(r.configure(config) == Status::ok);
@@ -432,6 +536,90 @@ TEST_CASE("responder, centred targets: stays where the error falls instead of ju
             << inside_centred << "; centred more in " << seeds_centred_more << " seeds\n";
   CHECK(static_cast<double>(inside_centred) >= 1.3 * static_cast<double>(inside_zero));
   CHECK(seeds_centred_more >= 15);
+}
+
+namespace {
+
+// One bowl response as in closed_loop, recording at each decision with two or more GP points
+// whether the action is within half a length-scale (0.05) of the best tried action: the GP
+// point with the lowest penalised target at that step.
+struct BowlResponse {
+  std::vector<ActionPoint> actions;
+  std::size_t decisions = 0;     // steps with >= 2 GP points
+  std::size_t at_best_tried = 0;
+};
+
+BowlResponse bowl_response(const ResponderConfig& config, const ActionPoint& optimum, double radius,
+                           std::uint64_t seed) {
+  GpUcbResponder r;
+  REQUIRE(r.configure(config) == Status::ok);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  r.begin(std::vector<double>(14, 30.0));
+  double e = 30.0;
+  BowlResponse out;
+  for (std::size_t i = 1; i <= 30; ++i) {
+    const ResponseStep s = r.step(e, {0.9, 0.5});
+    REQUIRE(s.status == Status::ok);
+    const ActionPoint a{s.action.a1, s.action.a2};
+    out.actions.push_back(a);
+    const ResponseGp& gp = r.gp();
+    if (gp.size() >= 2) {
+      std::size_t best = 0;
+      for (std::size_t j = 1; j < gp.size(); ++j) best = gp.target(j) < gp.target(best) ? j : best;
+      ++out.decisions;
+      out.at_best_tried += distance(a, gp.point(best)) < 0.05 ? 1 : 0;
+    }
+    e += bowl_rate(a, optimum, radius) + 0.05 * noise(rng);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("responder, ML mean (the default): returns to the best tried action where the zero mean jumps away") {
+  // METHOD.md section 8, D2. With the ML constant mean, untried actions are predicted at m, an
+  // average of the penalised targets, and the best tried action (lowest target) lies below it:
+  // the responder returns there. With the zero mean, every target above 0 lies above the
+  // untried actions' mu = 0: it jumps away. The bowl of the tests above, 40 seeds.
+  // Measured when written: at the best tried action in 1,110 of 1,120 decisions (ML) and 195
+  // (zero); after its first step inside the disc, inside at 100 % of the remaining steps (ML)
+  // and 25 % (zero). Required: >= 90 % and <= 30 % at the best tried; >= 90 % staying (ML).
+  // The price, printed below: the ML mean found the disc in 19 of 40 seeds (zero: 40). When
+  // the error rises everywhere it went, the newest action has the smallest age penalty and
+  // stays the best tried, so the responder repeats it.
+  REQUIRE(ResponderConfig{}.gp.mean_kind == erm::gp::MeanKind::ml_constant);
+  constexpr double kRadius = 0.3;
+  std::size_t decisions[2] = {0, 0}, at_best[2] = {0, 0}, found[2] = {0, 0}, inside[2] = {0, 0};
+  std::size_t after_first[2] = {0, 0}, inside_after_first[2] = {0, 0};
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    const ActionPoint optimum = bowl_optimum(seed, kRadius);
+    for (int ml = 0; ml < 2; ++ml) {
+      const BowlResponse b = bowl_response(ml == 1 ? ResponderConfig{} : zero_mean_config(), optimum, kRadius, seed);
+      decisions[ml] += b.decisions;
+      at_best[ml] += b.at_best_tried;
+      bool entered = false;
+      for (const ActionPoint& a : b.actions) {
+        const bool in = distance(a, optimum) < kRadius;
+        inside[ml] += in ? 1 : 0;
+        if (in && !entered) ++found[ml];
+        entered = entered || in;
+        after_first[ml] += entered ? 1 : 0;
+        inside_after_first[ml] += entered && in ? 1 : 0;
+      }
+    }
+  }
+  const auto share = [](std::size_t part, std::size_t whole) {
+    return static_cast<double>(part) / static_cast<double>(std::max<std::size_t>(whole, 1));
+  };
+  std::cout << "bowl, 40 seeds: at the best tried action in " << at_best[1] << " of " << decisions[1]
+            << " decisions (ML mean) and " << at_best[0] << " of " << decisions[0] << " (zero mean); found the disc in "
+            << found[1] << " and " << found[0] << " seeds; steps inside " << inside[1] << " and " << inside[0]
+            << "; inside after entering " << inside_after_first[1] << " of " << after_first[1] << " and "
+            << inside_after_first[0] << " of " << after_first[0] << "\n";
+  CHECK(share(at_best[1], decisions[1]) >= 0.9);
+  CHECK(share(at_best[0], decisions[0]) <= 0.3);
+  CHECK(share(inside_after_first[1], after_first[1]) >= 0.9);
 }
 
 TEST_CASE("responder, held actions: each decision is held and credited with the rate at its end") {
@@ -472,12 +660,15 @@ TEST_CASE("responder, held actions: a hold longer than the plant's lag credits e
   // A plant whose actions change the error only kLag ticks after they are applied (as the
   // vehicle's brake acts through its lag): e_(i+1) - e_i = bowl(a_(i - kLag)), no noise.
   // Holding 4 ticks, every GP point's rate is the bowl at that very action; with the
-  // paper's one-tick credit (the positive control) most are an older action's.
+  // paper's one-tick credit (the positive control) most are an older action's. Both arms on
+  // the zero mean: the control needs successive decisions to differ, which the zero mean's
+  // jumping gives; the ML mean repeats its newest action while the error rises, and an older
+  // action's rate is then that same action's (measured: 27 of 29 'own').
   constexpr std::size_t kLag = 3;
   const ActionPoint optimum{0.2, 0.7};
   auto bowl = [&](const ActionPoint& a) { return bowl_rate(a, optimum, 0.3); };
   for (std::size_t hold : {4u, 1u}) {
-    ResponderConfig config;
+    ResponderConfig config = zero_mean_config();
     config.smoothing = {Smoothing::none, 1, 0.5};
     config.hold_ticks = hold;
     GpUcbResponder r;
@@ -509,9 +700,11 @@ TEST_CASE("responder, held actions: a hold longer than the plant's lag credits e
   }
 }
 
-TEST_CASE("responder follows a drifting optimum") {
+TEST_CASE("responder, zero mean: follows a drifting optimum") {
   // a*(i) moves from (0.1, 0.9) to (0.9, 0.1) over the 30 steps, across the first action.
   // Measured when written: 6 steps inside the moving disc in every seed. Required: at least 3.
+  // The zero mean, as in the bowl test: following needs its jumping away. The default ML mean
+  // was inside in no step of any seed: it stays at the corner it tried second.
   constexpr double kRadius = 0.3;
   auto optimum = [](std::size_t i) {
     const double t = static_cast<double>(i - 1) / 29.0;
@@ -523,6 +716,7 @@ TEST_CASE("responder follows a drifting optimum") {
       return d * d / (kRadius * kRadius) - 1.0;
     };
     GpUcbResponder r;
+    REQUIRE(r.configure(zero_mean_config()) == Status::ok);
     const auto actions = closed_loop(r, drifting, 0.05, seed);
     std::size_t inside = 0;
     for (std::size_t i = 0; i < actions.size(); ++i) inside += distance(actions[i], optimum(i + 1)) < kRadius ? 1 : 0;

@@ -57,6 +57,7 @@ hal::CanFrame sample_frame(std::uint32_t id) {
   switch (id) {
     case kPolicyCommandId: return encode(PolicyCommand{{0.3, 0.8}}, 9);
     case kTestTriggerId: return encode(TestTrigger{true}, 9);
+    case kVehicleStatusId: return encode(hal::VehicleStatus{5.55, -0.12, 0.034}, 9);
     default: return encode(ActuatorCommand{{0.3, 0.8}, kSupervisorResponding, 17}, 9);
   }
 }
@@ -80,6 +81,12 @@ void require_refused_as(std::uint32_t id, const hal::CanFrame& frame, DecodeErro
       REQUIRE(out.manual_trigger);
       break;
     }
+    case kVehicleStatusId: {
+      hal::VehicleStatus out{1.5, 2.5, 3.5};
+      REQUIRE(decode(frame, out, counter) == base::Status::invalid_argument);
+      REQUIRE((out.speed_mps == 1.5 && out.yaw_rate_radps == 2.5 && out.steering_angle_rad == 3.5));
+      break;
+    }
     default: {
       ActuatorCommand out{{0.123, 0.456}, 1, 7};
       REQUIRE(decode(frame, out, counter) == base::Status::invalid_argument);
@@ -91,7 +98,7 @@ void require_refused_as(std::uint32_t id, const hal::CanFrame& frame, DecodeErro
   REQUIRE(counter == 0xAA);
 }
 
-constexpr std::array<std::uint32_t, 3> kIds{kPolicyCommandId, kTestTriggerId, kActuatorCommandId};
+constexpr std::array<std::uint32_t, 4> kIds{kPolicyCommandId, kTestTriggerId, kActuatorCommandId, kVehicleStatusId};
 
 }  // namespace
 
@@ -588,7 +595,10 @@ void insert_raw(hal::CanFrame& frame, const DbcSignal& s, std::uint64_t raw) {
 }
 
 double physical(const hal::CanFrame& frame, const DbcSignal& s) {
-  return static_cast<double>(extract_raw(frame, s)) * s.factor + s.offset;
+  const std::uint64_t raw = extract_raw(frame, s);
+  const bool negative = s.sign == '-' && ((raw >> (s.length - 1)) & 1U) != 0;  // two's complement
+  const double value = negative ? static_cast<double>(raw) - std::ldexp(1.0, s.length) : static_cast<double>(raw);
+  return value * s.factor + s.offset;
 }
 
 const DbcMessage& message_with_id(const Dbc& dbc, std::uint32_t id) {
@@ -616,12 +626,22 @@ void require_signals(const DbcMessage& message, const hal::CanFrame& frame, cons
 
 TEST_CASE("erm.dbc: nodes, messages, IDs, DLC and signal formats agree with the codec") {
   const Dbc dbc = parse_dbc(ERM_DBC_PATH);
-  REQUIRE(dbc.nodes == "POLICY ERM TESTER ACTUATORS");
-  REQUIRE(dbc.messages.size() == 3);
+  REQUIRE(dbc.nodes == "POLICY ERM TESTER ACTUATORS VEHICLE");
+  REQUIRE(dbc.messages.size() == 4);
   const std::map<std::uint32_t, std::pair<std::string, std::string>> expected{
       {kPolicyCommandId, {"PolicyCommand", "POLICY"}},
       {kTestTriggerId, {"TestTrigger", "TESTER"}},
       {kActuatorCommandId, {"ActuatorCommand", "ERM"}},
+      {kVehicleStatusId, {"VehicleStatus", "VEHICLE"}},
+  };
+  struct Scaled {
+    char sign;
+    double factor, min, max;
+  };
+  const std::map<std::string, Scaled> scaled_signals{  // 16-bit physical values of VehicleStatus
+      {"Speed", {'+', kSpeedResolution_mps, 0.0, 655.35}},
+      {"YawRate", {'-', kAngleResolution_rad, -3.2768, 3.2767}},
+      {"SteeringAngle", {'-', kAngleResolution_rad, -3.2768, 3.2767}},
   };
   const std::map<std::string, std::pair<int, double>> integer_signals{  // name -> length, max
       {"ManualTrigger", {1, 1}},
@@ -640,7 +660,7 @@ TEST_CASE("erm.dbc: nodes, messages, IDs, DLC and signal formats agree with the 
     for (const DbcSignal& s : message.signals) {
       INFO(s.name);
       REQUIRE(s.byte_order == '1');
-      REQUIRE(s.sign == '+');
+      REQUIRE(s.sign == (scaled_signals.count(s.name) ? scaled_signals.at(s.name).sign : '+'));
       REQUIRE(s.offset == 0.0);
       REQUIRE(s.start_bit >= 0);
       REQUIRE(s.start_bit + s.length <= 64);
@@ -652,6 +672,11 @@ TEST_CASE("erm.dbc: nodes, messages, IDs, DLC and signal formats agree with the 
         REQUIRE(s.length == 16);
         REQUIRE(std::abs(s.factor * 65535.0 - 1.0) < 1e-12);
         REQUIRE((s.min == 0.0 && s.max == 1.0));
+      } else if (scaled_signals.count(s.name)) {
+        const Scaled& want = scaled_signals.at(s.name);
+        REQUIRE(s.length == 16);
+        REQUIRE(s.factor == want.factor);
+        REQUIRE((s.min == want.min && s.max == want.max));
       } else {
         REQUIRE(integer_signals.count(s.name) == 1);
         REQUIRE(s.length == integer_signals.at(s.name).first);
@@ -704,6 +729,35 @@ TEST_CASE("erm.dbc: its signals read back what the encoder wrote") {
     const hal::CanFrame t = encode(TestTrigger{held}, 11);
     require_signals(trigger, t, {{"ManualTrigger", held ? 1.0 : 0.0}, {"AliveCounter", 11}, {"Crc", t.data[7]}}, 0.0);
   }
+  // VehicleStatus: signed signals on both sides of zero, and the ends of their ranges.
+  const DbcMessage& status = message_with_id(dbc, kVehicleStatusId);
+  const std::vector<hal::VehicleStatus> motions{{0.0, 0.0, 0.0}, {5.56, 0.2224, -0.1}, {8.33, -3.2768, 3.2767}, {655.35, 1e-4, -1e-4}};
+  for (const hal::VehicleStatus& v : motions) {
+    const hal::CanFrame f = encode(v, 7);
+    require_signals(status, f,
+                    {{"Speed", v.speed_mps}, {"YawRate", v.yaw_rate_radps}, {"SteeringAngle", v.steering_angle_rad},
+                     {"AliveCounter", 7}, {"Crc", f.data[7]}},
+                    1e-9);
+  }
+}
+
+TEST_CASE("VehicleStatus: round trip to its resolution, range ends clamped, NaN sent as 0") {
+  std::uint8_t counter = 0;
+  hal::VehicleStatus out;
+  REQUIRE(decode(encode(hal::VehicleStatus{5.555, -0.12345, 0.03456}, 3), out, counter) == base::Status::ok);
+  CHECK(counter == 3);
+  CHECK(out.speed_mps == Approx(5.56).margin(1e-12));  // to the nearest 0.01 m/s
+  CHECK(out.yaw_rate_radps == Approx(-0.1235).margin(1e-12));
+  CHECK(out.steering_angle_rad == Approx(0.0346).margin(1e-12));
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  REQUIRE(decode(encode(hal::VehicleStatus{-3.0, inf, -inf}, 4), out, counter) == base::Status::ok);
+  CHECK(out.speed_mps == 0.0);  // speed is never negative on the bus
+  CHECK(out.yaw_rate_radps == Approx(3.2767).margin(1e-12));
+  CHECK(out.steering_angle_rad == Approx(-3.2768).margin(1e-12));
+  REQUIRE(decode(encode(hal::VehicleStatus{nan, nan, nan}, 5), out, counter) == base::Status::ok);
+  CHECK((out.speed_mps == 0.0 && out.yaw_rate_radps == 0.0 && out.steering_angle_rad == 0.0));
+  REQUIRE(decode(encode(hal::VehicleStatus{1e9, 0.0, 0.0}, 6), out, counter) == base::Status::ok);
+  CHECK(out.speed_mps == Approx(655.35).margin(1e-9));
 }
 
 TEST_CASE("erm.dbc: a frame packed from its signals decodes, and every bit outside them is reserved") {
@@ -752,7 +806,8 @@ TEST_CASE("erm.dbc: a frame packed from its signals decodes, and every bit outsi
       REQUIRE(check(f, message.id) != DecodeError::none);
       ++reserved_bits;
     }
-    // Policy: bytes 4-5 + counter nibble; trigger: 7 bits + bytes 1-5 + nibble; actuator: nibble.
+    // Policy: bytes 4-5 + counter nibble; trigger: 7 bits + bytes 1-5 + nibble; actuator and
+    // vehicle status: the nibble.
     const int want = message.id == kPolicyCommandId ? 20 : message.id == kTestTriggerId ? 51 : 4;
     REQUIRE(reserved_bits == want);
   }

@@ -161,16 +161,16 @@ TEST_CASE("detector cannot fire before the window is full") {
   EmergencyDetector d;
   REQUIRE(d.configure({15, 7, 3, 35.0}) == Status::ok);
   for (int i = 0; i < 14; ++i) {
-    const auto r = d.step(60000.0);
+    const auto r = d.step(12000.0);
     REQUIRE(r.ok());
     REQUIRE_FALSE(r.value().ready);
     REQUIRE_FALSE(r.value().fired);
   }
-  const auto r = d.step(60000.0);
+  const auto r = d.step(12000.0);
   REQUIRE(r.value().ready);
   REQUIRE(r.value().fired);
   d.reset();
-  REQUIRE_FALSE(d.step(60000.0).value().ready);
+  REQUIRE_FALSE(d.step(12000.0).value().ready);
 }
 
 TEST_CASE("detector refuses non-finite and impossible errors without storing them") {
@@ -182,9 +182,9 @@ TEST_CASE("detector refuses non-finite and impossible errors without storing the
   REQUIRE(d.step(inf).status() == Status::not_finite);
   REQUIRE(d.step(-inf).status() == Status::not_finite);
   REQUIRE(d.step(-0.5).status() == Status::invalid_argument);
-  REQUIRE(d.step(65025.5).status() == Status::invalid_argument);
+  REQUIRE(d.step(12288.5).status() == Status::invalid_argument);  // above 12,288 values x 1
   REQUIRE(d.window().size() == 1);
-  REQUIRE(d.step(65025.0).ok());
+  REQUIRE(d.step(12288.0).ok());
 }
 
 TEST_CASE("detector configuration is validated and a bad one changes nothing") {
@@ -219,22 +219,27 @@ TEST_CASE("detector steps allocate nothing") {
   REQUIRE(scope.allocations() == 0);
 }
 
-TEST_CASE("reconstruction error is the pixel MSE on the 0-255 scale") {
+// METHOD.md D1: e_t is the summed squared error over the 12,288 values, each on [0, 1].
+TEST_CASE("reconstruction error is the summed squared error on [0, 1] (D1), worked by hand") {
   std::array<std::uint8_t, 12288> input{};
   std::array<float, 12288> recon{};
   std::array<std::uint8_t, 12288> recon8{};
   input.fill(255);
-  REQUIRE(erm::detection::reconstruction_error(input, recon).value() == 65025.0);  // all-black guess
+  REQUIRE(erm::detection::reconstruction_error(input, recon).value() == 12288.0);  // all-black guess
 
-  // Every fourth value off by 8 grey levels, the rest exact: e = 64 / 4 = 16.
+  // Every fourth value off by 51 grey levels (0.2 on [0, 1]), the rest exact:
+  // e_t = 3072 values x 0.2^2 = 122.88. On the first campaign's scale (mean squared error on
+  // 0-255) the same frame is 51^2 / 4 = 650.25, and 122.88 x 65025 / 12288 = 650.25.
   for (std::size_t k = 0; k < input.size(); ++k) {
     input[k] = static_cast<std::uint8_t>(k % 200);
-    recon8[k] = static_cast<std::uint8_t>(input[k] + (k % 4 == 0 ? 8 : 0));
+    recon8[k] = static_cast<std::uint8_t>(input[k] + (k % 4 == 0 ? 51 : 0));
     recon[k] = static_cast<float>(recon8[k]) / 255.0f;
   }
-  REQUIRE(erm::detection::reconstruction_error(input, recon8).value() == 16.0);
-  // float32 rounding of v/255 costs at most ~255 * 2^-24 per value.
-  REQUIRE(erm::detection::reconstruction_error(input, recon).value() == Approx(16.0).margin(1e-4));
+  const double e = erm::detection::reconstruction_error(input, recon8).value();
+  REQUIRE(e == Approx(122.88).epsilon(1e-14));
+  REQUIRE(e * erm::detection::kMse255PerErrorUnit == Approx(650.25).epsilon(1e-14));
+  // float32 rounding of v/255 costs at most ~2^-24 per value.
+  REQUIRE(erm::detection::reconstruction_error(input, recon).value() == Approx(122.88).margin(1e-4));
 }
 
 TEST_CASE("reconstruction error refuses mismatched, empty and non-finite input") {

@@ -118,6 +118,8 @@ struct Rig {
 TEST_CASE("ecu over CAN: the plant applies exactly what the supervisor chose, every tick", "[ecu][integration]") {
   const sim::Scenario s = scenario(1);
   Rig rig(s, "bo", 20.0);
+  // The first campaign's end rule: the run goes on after a stop, so every response runs its 30 steps.
+  rig.world->simulator.episode().set_end_rule(sim::EndRule::first_campaign());
   rig.run_to_end();
   REQUIRE(rig.plant->done());
   const std::size_t ticks = rig.outputs.size();
@@ -194,8 +196,10 @@ TEST_CASE("ecu over CAN: a silent policy ECU sends the vehicle into the failsafe
     REQUIRE(rig.applied[k].action.a1 == 0.0);  // full brake
     REQUIRE(rig.applied[k].action.a2 == Approx(0.5).margin(1e-5));
   }
-  // It stops long before scenario 4's obstacle, 60 +- 10 m ahead: no collision.
-  CHECK(rig.outcome().end == sim::EndReason::stopped);
+  // It stops long before scenario 4's obstacle, 60 +- 10 m ahead: no collision, and held up
+  // there until the episode's end (D4: a standstill far short of the obstacle is not a success).
+  CHECK(rig.outcome().end == sim::EndReason::held_up);
+  CHECK_FALSE(rig.outcome().collision);
 }
 
 TEST_CASE("ecu over CAN: corrupted policy commands are refused and counted, the rest pass", "[ecu][integration]") {
@@ -217,6 +221,8 @@ TEST_CASE("ecu over CAN: corrupted policy commands are refused and counted, the 
 TEST_CASE("ecu over CAN: a whole episode (plant + node, GP-UCB responses) allocates nothing", "[ecu][integration][alloc]") {
   const sim::Scenario s = scenario(1);
   Rig rig(s, "bo", 20.0);
+  // The first campaign's end rule: the run goes on after a stop, so every response runs its 30 steps.
+  rig.world->simulator.episode().set_end_rule(sim::EndRule::first_campaign());
   rig.tick();  // start-up: the first tick may settle lazily initialised state
   {
     test::AllocationScope control;
@@ -259,7 +265,7 @@ TEST_CASE("ecu node: 10,000 ticks over the bus with GP-UCB responses allocate no
   config.recovery_ticks = 1;
   REQUIRE(node.configure(config) == base::Status::ok);
   auto frame = std::make_unique<hal::Image>();
-  codec::AliveCounter counter;
+  codec::AliveCounter counter, status_counter;
   codec::PolicyCommand policy;
   policy.action = {0.6, 0.5};
   hal::CanFrame received;
@@ -269,6 +275,7 @@ TEST_CASE("ecu node: 10,000 ticks over the bus with GP-UCB responses allocate no
     frame->timestamp = clock.now();
     camera.publish(*frame);
     (void)bus.node_b().try_send(codec::encode(policy, counter.next()));
+    (void)bus.node_b().try_send(codec::encode(hal::VehicleStatus{5.56, 0.0, 0.0}, status_counter.next()));
     responding += node.tick().response_step > 0 ? 1 : 0;
     while (bus.node_b().try_receive(received) == base::Status::ok) ++actuator_frames;
     clock.advance(std::chrono::milliseconds(50));

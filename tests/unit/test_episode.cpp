@@ -141,34 +141,84 @@ TEST_CASE("full brake at the manual trigger distance from 20 km/h stops as the p
   }
 }
 
-// The standstill rule's reach (Episode::set_standstill_end_clearance): by default a stop ends
-// the run wherever the car stands; limited to 5 m, a stop far short of the obstacle does not.
-TEST_CASE("a standstill ends the run anywhere by default, only near the obstacle when limited") {
+namespace {
+Outcome drive_with_rule(const Scenario& scenario, const EndRule& rule, const Controller& controller) {
+  Episode episode(town(), make_setup(scenario, draw(scenario, 3, 0)));
+  episode.set_end_rule(rule);
+  Autopilot autopilot(episode.road(), episode.model().params(), episode.lane(), episode.target_speed_mps());
+  while (!episode.done()) {
+    const Command command = controller(episode, autopilot);
+    episode.step(command.action, command.driver);
+  }
+  return episode.outcome();
+}
+}  // namespace
+
+// METHOD.md D4 on worked episodes: a stop in front of the obstacle ends the run at once, a stop
+// far short of it does not, and a run still short of the obstacle at the episode's end is held up.
+TEST_CASE("end rule D4: stopped within 10 m ends at once, farther out the run goes on to held up") {
   const Scenario& scenario = suite().front();
-  const auto drive_with_limit = [&](double limit_m, const Controller& controller) {
-    Episode episode(town(), make_setup(scenario, draw(scenario, 3, 0)));
-    episode.set_standstill_end_clearance(limit_m);
-    Autopilot autopilot(episode.road(), episode.model().params(), episode.lane(), episode.target_speed_mps());
-    while (!episode.done()) {
-      const Command command = controller(episode, autopilot);
-      episode.step(command.action, command.driver);
-    }
-    return episode.outcome();
-  };
   const Controller brake_from_start = [](const Episode&, Autopilot&) {
     return Command{hal::kSafeAction, Driver::responder};
   };
-  const Outcome anywhere = drive_with_limit(std::numeric_limits<double>::infinity(), brake_from_start);
-  REQUIRE(anywhere.end == EndReason::stopped);
-  REQUIRE(anywhere.min_clearance_m > 10.0);
-  const Outcome far_short = drive_with_limit(5.0, brake_from_start);
-  CHECK(far_short.end == EndReason::elapsed);  // it stood still until the episode's end
-  CHECK(far_short.min_clearance_m == Approx(anywhere.min_clearance_m));
-  CHECK(far_short.ticks > anywhere.ticks);
-  // Full brake held from the manual trigger stops about 1 m short (the test above): within 5 m.
-  const Outcome near = drive_with_limit(5.0, at_trigger(hal::kSafeAction, scenario.manual_trigger_distance_m));
-  CHECK(near.end == EndReason::stopped);
-  CHECK(near.min_clearance_m < 5.0);
+  // Full brake from 60 m out: the car stands far short of the obstacle for the rest of the 30 s.
+  const Outcome far_short = drive_with_rule(scenario, EndRule::paper(), brake_from_start);
+  REQUIRE(far_short.end == EndReason::held_up);
+  CHECK(!far_short.success());
+  CHECK(far_short.min_clearance_m > 10.0);
+  CHECK(far_short.ticks == 600);  // the episode's 30 s
+  // The first campaign's rule counted the same run a success after 1 s of standstill.
+  const Outcome legacy = drive_with_rule(scenario, EndRule::first_campaign(), brake_from_start);
+  REQUIRE(legacy.end == EndReason::stopped);
+  CHECK(legacy.success());
+  CHECK(legacy.ticks < far_short.ticks);
+
+  // Full brake held from the manual trigger (12 m centre to centre) stops a few metres short:
+  // success, on the first tick below 0.1 m/s (the first campaign's rule waited 1 s more).
+  const Outcome near = drive_with_rule(scenario, EndRule::paper(), at_trigger(hal::kSafeAction, scenario.manual_trigger_distance_m));
+  REQUIRE(near.end == EndReason::stopped);
+  CHECK(near.success());
+  CHECK(near.min_clearance_m < 10.0);
+  const Outcome near_legacy =
+      drive_with_rule(scenario, EndRule::first_campaign(), at_trigger(hal::kSafeAction, scenario.manual_trigger_distance_m));
+  CHECK(near_legacy.end == EndReason::stopped);
+  CHECK(near_legacy.ticks >= near.ticks + 19);  // 1 s of standing, less the last slow ticks
+}
+
+TEST_CASE("end rule D4: passing the obstacle ends the run as a success, not the episode's end") {
+  // The obstacle moved into the oncoming lane (3.5 m to the left): the autopilot, holding its
+  // lane, drives past it. The run ends on the first tick the footprint is clear beyond it:
+  // the ego centre more than half the car plus the obstacle's radius past its centre.
+  const Scenario& scenario = suite().front();  // a 4.5 m car: radius about 2.5 m
+  ScenarioDraw d = draw(scenario, 3, 0);
+  d.lateral_offset_m = 3.5;
+  Episode episode(town(), make_setup(scenario, d));
+  Autopilot autopilot(episode.road(), episode.model().params(), episode.lane(), episode.target_speed_mps());
+  double along_before_end_m = 0.0;
+  while (!episode.done()) {
+    along_before_end_m = episode.obstacle_distance().along_lane_m;
+    episode.step(autopilot.act(episode.vehicle()));
+  }
+  const Outcome& o = episode.outcome();
+  REQUIRE(o.end == EndReason::passed);
+  CHECK(o.success());
+  CHECK(!o.collision);
+  const double passed_at_m = -(0.5 * VehicleParams{}.length_m + 2.5);
+  CHECK(episode.obstacle_distance().along_lane_m < passed_at_m + 0.1);
+  CHECK(along_before_end_m > passed_at_m - 0.5);  // it ended on the first tick beyond
+  // The first campaign's rule has no passing end: the same drive runs out its 30 s, a success.
+  Episode legacy(town(), make_setup(scenario, d));
+  legacy.set_end_rule(EndRule::first_campaign());
+  Autopilot pilot(legacy.road(), legacy.model().params(), legacy.lane(), legacy.target_speed_mps());
+  while (!legacy.done()) legacy.step(pilot.act(legacy.vehicle()));
+  CHECK(legacy.outcome().end == EndReason::elapsed);
+  CHECK(legacy.outcome().success());
+}
+
+TEST_CASE("end rule D4: an obstacle-free drive ends when its time has elapsed") {
+  const RunResult run = run_nominal(town(), 3, 5.0, Lane::forward, 20.0);
+  CHECK(run.outcome.end == EndReason::elapsed);
+  CHECK(run.outcome.ticks == 100);
 }
 
 TEST_CASE("a swerve into the adjacent lane at the trigger avoids a small obstacle") {

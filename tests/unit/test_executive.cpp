@@ -212,6 +212,8 @@ class SupervisorTask final : public PeriodicTask {
     in.policy_action = {0.6, 0.5};
     in.policy_timestamp = timing.start;
     in.manual_trigger = timing.index == trigger_tick;
+    in.vehicle.speed_mps = 5.56;
+    in.vehicle_timestamp = timing.start;
     last = supervisor_.tick(in);
   }
   hal::Image frame;
@@ -363,7 +365,7 @@ TEST_CASE("telemetry and transitions are written as CSV and JSON", "[telemetry]"
   const auto tick = [&](bool trigger, bool stale) {
     frame.timestamp = stale ? now - 1s : now;
     ++frame.sequence;
-    TickInputs in{now, &frame, {0.6, 0.5}, now, trigger};
+    TickInputs in{now, &frame, {0.6, 0.5}, now, trigger, {5.56, 0.0, 0.0}, now};
     (void)supervisor->tick(in);
     now += 50ms;
   };

@@ -60,8 +60,7 @@ TEST_CASE("report: successes by the bumper gap at the first trigger, and how the
   sim::CampaignConfig config;
   config.scenarios = {scenario(1)};
   config.responders = {"bo"};
-  const auto run = [](bool triggered, double gap_m, bool success, const char* end = "collision",
-                       double closest_m = 0.0) {
+  const auto run = [](bool triggered, double gap_m, bool success, const char* end, const char* hit = "") {
     sim::RunRecord r;
     r.scenario_id = 1;
     r.responder = "bo";
@@ -69,15 +68,15 @@ TEST_CASE("report: successes by the bumper gap at the first trigger, and how the
     r.at_trigger.bumper_gap_m = gap_m;
     r.success = success;
     r.end = end;
-    r.min_clearance_m = closest_m;
+    r.collision_with = hit;
     return r;
   };
-  // One run per band edge case: 1.9 m, exactly 2 m (the 2-4 band), 7.9 m, 25 m, never. The two
-  // successes: one stopped 1.5 m short, one held up far short (after the false alarm far out)
-  // until the episode's time elapsed, 30 m from the obstacle at its closest.
-  const std::vector<sim::RunRecord> records = {run(true, 1.9, false), run(true, 2.0, true, "stopped", 1.5),
-                                               run(true, 7.9, false), run(true, 25.0, true, "elapsed", 30.0),
-                                               run(false, 0.0, false)};
+  // One run per band edge case: 1.9 m, exactly 2 m (the 2-4 band), 7.9 m, 25 m, never; and one
+  // of each way a run ends (D4): into the obstacle, stopped in front, held up far short (braking
+  // on false alarms until the episode's end), passed, into a building.
+  const std::vector<sim::RunRecord> records = {
+      run(true, 1.9, false, "collision", "obstacle"), run(true, 2.0, true, "stopped"), run(true, 7.9, false, "held_up"),
+      run(true, 25.0, true, "passed"), run(false, 0.0, false, "collision", "building")};
   const auto markdown = [&](double speed_kmh) {
     config.speed_kmh = speed_kmh;
     std::ostringstream out;
@@ -87,12 +86,12 @@ TEST_CASE("report: successes by the bumper gap at the first trigger, and how the
   const std::string test1 = markdown(20.0);
   CHECK(test1.find("| responder | not triggered | < 2 m | 2–4 m | 4–8 m | 8–20 m | ≥ 20 m |") != std::string::npos);
   CHECK(test1.find("| bo | 0 / 1 | 0 / 1 | 1 / 1 | 0 / 1 | 0 / 0 | 1 / 1 |") != std::string::npos);
-  // successes; time elapsed < 2, 2-10, >= 10 m; stopped < 2, 2-10, >= 10 m
-  CHECK(test1.find("| bo | 2 | 0 | 0 | 1 | 1 | 0 | 0 |") != std::string::npos);
-  // A manual trigger comes at one place: no gap table, but how the successes ended.
+  // runs; stopped in front, passed, held up, hit the obstacle, hit something else, time elapsed
+  CHECK(test1.find("| bo | 5 | 1 | 1 | 1 | 1 | 1 | 0 |") != std::string::npos);
+  // A manual trigger comes at one place: no gap table, but how the runs ended.
   const std::string test2 = markdown(30.0);
   CHECK(test2.find("not triggered") == std::string::npos);
-  CHECK(test2.find("| bo | 2 | 0 | 0 | 1 | 1 | 0 | 0 |") != std::string::npos);
+  CHECK(test2.find("| bo | 5 | 1 | 1 | 1 | 1 | 1 | 0 |") != std::string::npos);
 }
 
 TEST_CASE("report: the error-rate early in the response, by outcome", "[experiment]") {
@@ -308,12 +307,12 @@ TEST_CASE("closed loop: with the camera blind to the obstacle the run is the sam
   for (std::size_t k = 0; k < seen.response_errors.size(); ++k) CHECK(blind.response_errors[k] != seen.response_errors[k]);
 }
 
-// Scenario 1's manual trigger is 9 m centre to centre, a bumper gap of about 4.1 m. Full brake
+// Scenario 1's manual trigger is 12 m centre to centre, a bumper gap of about 7.1 m. Full brake
 // needs v * 0.2 s (the brake lag) + v^2 / (2 * 8 m/s^2): 3.0 m from 20 km/h, so the car stops
-// short within the 30 response ticks; the autopilot then drives on (METHOD.md: control goes
-// back to the policy) and touches the obstacle at walking pace before the re-armed detector's
-// window has refilled. Without a response it arrives at full speed.
-TEST_CASE("closed loop: full brake at the manual trigger stops short; the policy then creeps on", "[experiment]") {
+// about 4 m short within the 30 response ticks: under D4 a success at once. Under the first
+// campaign's rule the run went on, the autopilot drove on (METHOD.md: control goes back to the
+// policy) and hit the obstacle while pulling away, below its cruising speed. Without a response the car arrives at full speed.
+TEST_CASE("closed loop: full brake at the manual trigger stops short: D4 ends it there", "[experiment]") {
   const sim::Scenario s = scenario(1);
   ConstantError model(10.0);
   sim::RunSpec spec;
@@ -326,9 +325,17 @@ TEST_CASE("closed loop: full brake at the manual trigger stops short; the policy
   CHECK(brake.responses == 1);
   CHECK(brake.at_trigger.along_lane_m <= s.manual_trigger_distance_m);
   CHECK(brake.at_trigger.along_lane_m > s.manual_trigger_distance_m - 0.5);  // within one tick at 20 km/h
-  CHECK(brake.response_errors.size() == 30);
-  CHECK(brake.collision_with == "obstacle");
-  CHECK(brake.collision_speed_mps < 3.0);
+  CHECK(brake.success);
+  CHECK(brake.end == "stopped");
+  CHECK(brake.min_clearance_m < 10.0);
+  CHECK(brake.response_errors.size() < 30);  // the run ended at the standstill, inside the response
+
+  spec.end_rule = sim::EndRule::first_campaign();
+  const sim::RunRecord creeping = sim::run_closed_loop(spec, model);
+  CHECK(creeping.response_errors.size() == 30);
+  CHECK(creeping.collision_with == "obstacle");
+  CHECK(creeping.collision_speed_mps < 0.9 * 20.0 / 3.6);  // pulling away again, not yet at cruise
+  spec.end_rule = sim::EndRule::paper();
 
   spec.responder = "none";
   const sim::RunRecord none = sim::run_closed_loop(spec, model);

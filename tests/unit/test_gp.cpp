@@ -15,6 +15,7 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -24,12 +25,14 @@
 
 #include "algorithms/gp/gaussian_process.hpp"
 #include "algorithms/gp/gp_hyperparameters.hpp"
+#include "algorithms/gp/gp_tick_fit.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 using erm::base::Status;
 using erm::gp::FitOptions;
 using erm::gp::GpConfig;
 using erm::gp::KernelKind;
+using erm::gp::MeanKind;
 
 namespace {
 
@@ -255,12 +258,11 @@ struct Differences {
   }
 };
 
-template <class S = double>
-Differences compare_with_reference(const Config& c, const DataSet& data, std::uint64_t seed) {
-  const Gp gp = build(c, data);
-  const ReferencePosterior<S> reference(c, data, jitters(gp));
+template <class S>
+Differences compare_posteriors(const Gp& gp, const ReferencePosterior<S>& reference,
+                               const std::vector<Point>& at) {
   Differences worst;
-  for (const Point& q : queries(data, seed)) {
+  for (const Point& q : at) {
     const Gp::Prediction p = predicted(gp, q);
     REQUIRE(std::isfinite(p.mean));
     REQUIRE(p.variance >= 0.0);
@@ -285,6 +287,13 @@ Differences compare_with_reference(const Config& c, const DataSet& data, std::ui
     }
   }
   return worst;
+}
+
+template <class S = double>
+Differences compare_with_reference(const Config& c, const DataSet& data, std::uint64_t seed) {
+  const Gp gp = build(c, data);
+  const ReferencePosterior<S> reference(c, data, jitters(gp));
+  return compare_posteriors(gp, reference, queries(data, seed));
 }
 
 // Adds the data: every point must be usable, at least one jittered, and each status must agree
@@ -612,43 +621,50 @@ TEST_CASE("configure rejects non-finite and non-positive hyperparameters, keepin
   c = Config{};
   c.kernel.kind = static_cast<KernelKind>(7);
   REQUIRE(gp.configure(c) == Status::invalid_argument);
+  c = Config{};
+  c.mean_kind = static_cast<MeanKind>(9);
+  REQUIRE(gp.configure(c) == Status::invalid_argument);
   REQUIRE(max_difference(predicted(gp, {0.2, 0.9}), before) == 0.0);
   REQUIRE(gp.config().kernel.signal_variance == Config{}.kernel.signal_variance);
 }
 
 // ---- No heap on the tick path ------------------------------------------------------------
 
-TEST_CASE("a whole 30-point response allocates nothing") {
+TEST_CASE("a whole 30-point response allocates nothing, with either mean") {
   const DataSet data = responder_data(30, 1900);
   std::vector<double> targets(data.y);
   std::vector<Point> candidates(100, Point{0.3, 0.3});  // a full chunk and a partial one
   std::vector<double> mean(candidates.size());
   std::vector<double> variance(candidates.size());
-  const Config config = config_for(KernelKind::matern52, 1);
+  Config config = config_for(KernelKind::matern52, 1);
   static Gp gp;  // constructed before the scope opens; ~25 KB, more than a test wants on the stack
   std::size_t failures = 0;  // counted, and asserted after the scope: no Catch2 inside it
   double sink = 0.0;
   std::uint64_t allocations = 0;
   {
     const erm::test::AllocationScope scope;
-    failures += gp.configure(config) != Status::ok;
-    for (std::size_t i = 0; i < data.x.size(); ++i) {
-      failures += gp.add_point(data.x[i], data.y[i]) != Status::ok;
-      for (std::size_t j = 0; j <= i; ++j) targets[j] += 0.1;  // the age penalty moves every target
-      failures += gp.set_targets(std::span<const double>(targets.data(), i + 1)) != Status::ok;
-      failures += gp.set_target(0, 1.0) != Status::ok;
-      const auto p = gp.predict({0.5, 0.5});
-      failures += !p.ok();
-      sink += p.value().mean + p.value().variance_gradient[1];
-      failures += gp.predict_batch(candidates, mean, variance) != Status::ok;
-      sink += mean[99] + variance[0] + gp.log_marginal_likelihood();
-      const auto m = gp.predict_mean({0.2, 0.7});
-      failures += !m.ok();
-      sink += m.value().gradient[0];
-      failures += gp.predict_mean_batch(candidates, mean) != Status::ok;
-      sink += mean[64];
+    for (const MeanKind mean_kind : {MeanKind::fixed, MeanKind::ml_constant}) {
+      config.mean_kind = mean_kind;
+      failures += gp.configure(config) != Status::ok;
+      std::copy(data.y.begin(), data.y.end(), targets.begin());
+      for (std::size_t i = 0; i < data.x.size(); ++i) {
+        failures += gp.add_point(data.x[i], data.y[i]) != Status::ok;
+        for (std::size_t j = 0; j <= i; ++j) targets[j] += 0.1;  // the age penalty moves every target
+        failures += gp.set_targets(std::span<const double>(targets.data(), i + 1)) != Status::ok;
+        failures += gp.set_target(0, 1.0) != Status::ok;
+        const auto p = gp.predict({0.5, 0.5});
+        failures += !p.ok();
+        sink += p.value().mean + p.value().variance_gradient[1];
+        failures += gp.predict_batch(candidates, mean, variance) != Status::ok;
+        sink += mean[99] + variance[0] + gp.log_marginal_likelihood();
+        const auto m = gp.predict_mean({0.2, 0.7});
+        failures += !m.ok();
+        sink += m.value().gradient[0];
+        failures += gp.predict_mean_batch(candidates, mean) != Status::ok;
+        sink += mean[64] + gp.constant_mean();
+      }
+      gp.clear();
     }
-    gp.clear();
     allocations = scope.allocations();
   }
   REQUIRE(failures == 0);
@@ -832,6 +848,394 @@ TEST_CASE("MAP fit refuses bad data and options") {
   Config c;
   c.noise_variance = 0.0;
   REQUIRE(erm::gp::fit_hyperparameters<2>(data.x, data.y, c).status == Status::invalid_argument);
+}
+
+// ---- The ML constant mean (METHOD.md section 8, D2) --------------------------------------
+
+namespace {
+
+// BoTorch's ConstantMean at its maximum-likelihood value by the textbook generalised-least-
+// squares formula, m = 1^T A^-1 y / 1^T A^-1 1, with A = K + diag(sn2 + jitter) built densely
+// and solved by LU (the GP uses its own Cholesky factor and w = L^-1 1).
+template <class S>
+S reference_ml_mean(const Config& c, const DataSet& data, const std::vector<double>& jitter) {
+  const auto n = static_cast<Eigen::Index>(data.x.size());
+  const auto at = [](Eigen::Index i) { return static_cast<std::size_t>(i); };
+  MatX<S> a(n, n);
+  VecX<S> y(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) a(i, j) = reference_kernel<S>(c, data.x[at(i)], data.x[at(j)]);
+    a(i, i) += S(c.noise_variance) + S(jitter[at(i)]);
+    y(i) = S(data.y[at(i)]);
+  }
+  const Eigen::PartialPivLU<MatX<S>> lu(a);
+  const VecX<S> a_inv_ones = lu.solve(VecX<S>::Ones(n));
+  return a_inv_ones.dot(y) / a_inv_ones.sum();
+}
+
+// config_for's kernels with the ML constant; its prior_mean (0 or 3) must then be ignored.
+Config ml_config(KernelKind kind, std::uint64_t seed) {
+  Config c = config_for(kind, seed);
+  c.mean_kind = MeanKind::ml_constant;
+  return c;
+}
+
+// The same kernel with the mean fixed at m: what the reference posterior is evaluated with.
+Config fixed_at(Config c, double m) {
+  c.mean_kind = MeanKind::fixed;
+  c.prior_mean = m;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("ML constant mean: m, the posterior and the likelihood match the dense reference, n = 1..30") {
+  std::vector<double> batch_mean, batch_variance, batch_mean_only;
+  for (const KernelKind kind : all_kernels) {
+    CAPTURE(erm::gp::to_string(kind));
+    for (std::size_t n = 1; n <= Gp::capacity; ++n) {
+      CAPTURE(n);
+      const Config c = ml_config(kind, n);
+      const DataSet data = responder_data(n, 3000 + n);
+      Gp gp = build(c, data);
+      const std::vector<double> jitter = jitters(gp);
+      for (const double j : jitter) REQUIRE(j == 0.0);
+      const double m = reference_ml_mean<double>(c, data, jitter);
+      CAPTURE(m, gp.constant_mean());
+      REQUIRE(std::abs(gp.constant_mean() - m) < reference_tolerance);
+
+      // Every prediction path, against the textbook posterior with the mean fixed at m.
+      const ReferencePosterior<double> reference(fixed_at(c, m), data, jitter);
+      const std::vector<Point> at = queries(data, 3100 + n);
+      REQUIRE(compare_posteriors(gp, reference, at).all() < reference_tolerance);
+      batch_mean.resize(at.size());
+      batch_variance.resize(at.size());
+      batch_mean_only.resize(at.size());
+      REQUIRE(gp.predict_batch(at, batch_mean, batch_variance) == Status::ok);
+      REQUIRE(gp.predict_mean_batch(at, batch_mean_only) == Status::ok);
+      for (std::size_t q = 0; q < at.size(); ++q) {
+        const double expected = reference.at(at[q]).mean;
+        REQUIRE(std::abs(batch_mean[q] - expected) < reference_tolerance);
+        REQUIRE(std::abs(batch_mean_only[q] - expected) < reference_tolerance);
+        if (kind != KernelKind::matern32) {
+          REQUIRE(std::abs(gp.predict_mean_curvature(at[q]).value().mean - expected) < reference_tolerance);
+        }
+      }
+
+      // The likelihood is the fixed-mean one at m, and m maximises it over constants.
+      const double lml = reference_log_marginal_likelihood(fixed_at(c, m), data);
+      REQUIRE(std::abs(gp.log_marginal_likelihood() - lml) < 1e-10 * std::abs(lml));
+      for (const double step : {-0.05, 0.05}) {
+        REQUIRE(reference_log_marginal_likelihood(fixed_at(c, m + step), data) < lml);
+      }
+
+      // Switching a GP that holds the points from the fixed mean gives the fresh ML GP.
+      if (n % 5 == 0) {
+        Gp switched = build(fixed_at(c, 0.0), data);
+        REQUIRE(switched.configure(c) == Status::ok);
+        REQUIRE(switched.constant_mean() == gp.constant_mean());
+        for (const Point& q : at) REQUIRE(posterior_difference(switched, gp, q) < 1e-13);
+      }
+    }
+  }
+}
+
+TEST_CASE("ML constant mean: zero with no data, the target itself with one point, zero again after clear") {
+  Config c;
+  c.mean_kind = MeanKind::ml_constant;
+  c.prior_mean = 2.0;  // not used by the ML constant
+  Gp gp;
+  REQUIRE(gp.configure(c) == Status::ok);
+  const auto require_flat = [&](double m) {
+    REQUIRE(gp.constant_mean() == m);
+    for (const Point& q : {Point{0.3, 0.4}, Point{5.0, -5.0}}) {
+      REQUIRE(predicted(gp, q).mean == Approx(m).margin(1e-15));
+      REQUIRE(gp.predict_mean(q).value().mean == Approx(m).margin(1e-15));
+    }
+  };
+  require_flat(0.0);
+  REQUIRE(predicted(gp, {0.3, 0.4}).variance == c.kernel.signal_variance);
+  REQUIRE(gp.log_marginal_likelihood() == 0.0);
+
+  // One point: m = 1^T A^-1 y / 1^T A^-1 1 = y, so the residual is 0 and the posterior flat.
+  REQUIRE(gp.add_point({0.3, 0.4}, 3.7) == Status::ok);
+  REQUIRE(gp.constant_mean() == Approx(3.7).epsilon(1e-15));
+  require_flat(gp.constant_mean());
+  REQUIRE(gp.weights()[0] == Approx(0.0).margin(1e-12));
+
+  gp.clear();
+  require_flat(0.0);
+  // And the fixed mode, selected again, is back at its prior mean.
+  REQUIRE(gp.configure(fixed_at(c, 2.0)) == Status::ok);
+  require_flat(2.0);
+}
+
+TEST_CASE("ML constant mean: adding c to every target moves m by c and the posterior mean by c") {
+  // m is equivariant (1^T A^-1 (y + c 1) / 1^T A^-1 1 = m + c), so the residuals y - m, the
+  // weights and the posterior's shape do not change: the mean moves by c everywhere, its
+  // gradient and the variance not at all. Tolerance: rounding of the re-solve, far below 1e-10.
+  // Positive control: with a fixed mean the prediction far from the data stays at prior_mean.
+  constexpr double shift = 7.25;
+  const Point far{100.0, -100.0};  // beyond every kernel's reach at these length-scales
+  for (const KernelKind kind : all_kernels) {
+    for (std::size_t n : {1, 7, 30}) {
+      CAPTURE(erm::gp::to_string(kind), n);
+      const Config c = ml_config(kind, 40 + n);
+      const DataSet data = responder_data(n, 3200 + n);
+      Gp gp = build(c, data);
+      const double m = gp.constant_mean();
+      const std::vector<Point> at = queries(data, 3300 + n);
+      std::vector<Gp::Prediction> before;
+      for (const Point& q : at) before.push_back(predicted(gp, q));
+
+      DataSet shifted = data;
+      for (double& y : shifted.y) y += shift;
+      REQUIRE(gp.set_targets(shifted.y) == Status::ok);
+      REQUIRE(std::abs(gp.constant_mean() - (m + shift)) < 1e-12);
+      for (std::size_t q = 0; q < at.size(); ++q) {
+        const Gp::Prediction p = predicted(gp, at[q]);
+        REQUIRE(std::abs(p.mean - (before[q].mean + shift)) < 1e-11);
+        REQUIRE(std::abs(p.mean_gradient[0] - before[q].mean_gradient[0]) < 1e-9);
+        REQUIRE(std::abs(p.mean_gradient[1] - before[q].mean_gradient[1]) < 1e-9);
+        REQUIRE(p.variance == before[q].variance);  // the factor does not see targets
+        REQUIRE(p.variance_gradient == before[q].variance_gradient);
+      }
+      REQUIRE(predicted(gp, far).mean == Approx(m + shift).margin(1e-12));
+      // Re-targeting recomputed m: the same as a GP built with the shifted targets.
+      const Gp fresh = build(c, shifted);
+      for (const Point& q : at) REQUIRE(posterior_difference(gp, fresh, q) < 1e-12);
+
+      Gp fixed = build(fixed_at(c, 0.0), data);
+      REQUIRE(fixed.set_targets(shifted.y) == Status::ok);
+      REQUIRE(predicted(fixed, far).mean == Approx(0.0).margin(1e-12));  // the control: it stays
+    }
+  }
+}
+
+// As the fixed-mean test with tiny noise above: the jittered factor is exactly that of a model
+// with noise sn2 + delta_i, so the long-double reference with those jitters is the truth; m,
+// like the posterior mean, is then known only to ~eps (sf2 + sn2) / sn2 relative to the targets.
+TEST_CASE("ML constant mean: jittered duplicates with tiny noise agree with the long-double reference") {
+  for (const KernelKind kind : all_kernels) {
+    for (const double offset : {0.0, 1e-9}) {
+      for (std::size_t n = 2; n <= Gp::capacity; n += 4) {
+        CAPTURE(erm::gp::to_string(kind), offset, n);
+        Config c = ml_config(kind, n);
+        c.noise_variance = 1e-14;
+        const DataSet data = with_duplicates(responder_data(n, 3400 + n), offset);
+        require_jittered_build(c, data);
+        const Gp gp = build(c, data);
+        const std::vector<double> jitter = jitters(gp);
+        const long double m = reference_ml_mean<long double>(c, data, jitter);
+        const double bound = std::numeric_limits<double>::epsilon() *
+                             (c.kernel.signal_variance + c.noise_variance) / c.noise_variance;
+        double target_scale = 1.0;
+        for (const double y : data.y) target_scale = std::max(target_scale, std::abs(y));
+        CAPTURE(static_cast<double>(m), gp.constant_mean());
+        REQUIRE(std::isfinite(gp.constant_mean()));
+        REQUIRE(std::abs(gp.constant_mean() - static_cast<double>(m)) < bound * target_scale);
+        const ReferencePosterior<long double> reference(fixed_at(c, static_cast<double>(m)), data, jitter);
+        const Differences d = compare_posteriors(gp, reference, queries(data, 3500 + n));
+        REQUIRE(d.mean < bound * d.mean_scale);
+        REQUIRE(d.mean_gradient < bound * d.mean_gradient_scale);
+        REQUIRE(d.variance < reference_tolerance);
+        REQUIRE(d.variance_gradient < reference_tolerance);
+        REQUIRE(d.mean_only < bound * d.mean_scale);
+        REQUIRE(d.mean_only_gradient < bound * d.mean_gradient_scale);
+      }
+    }
+  }
+}
+
+TEST_CASE("MAP objective with the ML constant: the likelihood profiled over m, and its gradient") {
+  FitOptions no_priors;
+  no_priors.use_priors = false;
+  for (const KernelKind kind : all_kernels) {
+    for (std::size_t n : {1, 9, 30}) {
+      CAPTURE(erm::gp::to_string(kind), n);
+      const Config c = ml_config(kind, n);
+      const DataSet data = responder_data(n, 3600 + n);
+      const double m = reference_ml_mean<double>(c, data, std::vector<double>(n, 0.0));
+      const double expected = reference_log_marginal_likelihood(fixed_at(c, m), data);
+      const auto o = objective(c, data, no_priors);
+      REQUIRE(std::abs(o.mean - m) < reference_tolerance);
+      REQUIRE(std::abs(o.log_marginal_likelihood - expected) < 1e-10 * std::abs(expected));
+      REQUIRE(std::abs(build(c, data).log_marginal_likelihood() - expected) < 1e-10 * std::abs(expected));
+    }
+    // The fixed-mean gradient formula at m(theta) is the profiled objective's gradient (m's
+    // own change drops out, d lml / dm = 0 there): central differences of the profiled value,
+    // m re-fitted at each theta, must agree. Step and bound as in the fixed-mean test.
+    const double h = 1e-5;
+    const Config c = ml_config(kind, 21);
+    const DataSet data = responder_data(21, 3700);
+    const auto o = objective(c, data, FitOptions{});
+    for (std::size_t i = 0; i < 3; ++i) {
+      Config up = c;
+      Config down = c;
+      double& u = i < 2 ? up.kernel.length_scales[i] : up.kernel.signal_variance;
+      double& d = i < 2 ? down.kernel.length_scales[i] : down.kernel.signal_variance;
+      u *= std::exp(h);
+      d *= std::exp(-h);
+      const auto ou = objective(up, data, FitOptions{});
+      const auto od = objective(down, data, FitOptions{});
+      REQUIRE(ou.mean != od.mean);  // m does move with theta
+      const double fd = (ou.value - od.value) / (2 * h);
+      CAPTURE(erm::gp::to_string(kind), i, fd, o.gradient[i]);
+      REQUIRE(std::abs(fd - o.gradient[i]) < 1e-6 * (1.0 + std::abs(fd)));
+    }
+  }
+}
+
+// ---- MAP fit on the tick path ------------------------------------------------------------
+
+TEST_CASE("the likelihood gradient from the GP's factor matches the dense reference, both means") {
+  // The reference: map_objective's Eigen gradient (full A^-1), itself checked against central
+  // differences above. Same formula, independent algebra: agreement to rounding.
+  FitOptions no_priors;
+  no_priors.use_priors = false;
+  for (const KernelKind kind : all_kernels) {
+    for (const MeanKind mean_kind : {MeanKind::fixed, MeanKind::ml_constant}) {
+      for (std::size_t n : {1, 2, 9, 30}) {
+        CAPTURE(erm::gp::to_string(kind), erm::gp::to_string(mean_kind), n);
+        Config c = config_for(kind, 50 + n);
+        c.mean_kind = mean_kind;
+        const DataSet data = responder_data(n, 3800 + n);
+        const auto expected = objective(c, data, no_priors).gradient;
+        const auto got = build(c, data).log_marginal_likelihood_gradient();
+        for (std::size_t i = 0; i < 3; ++i) {
+          CAPTURE(i, got[i], expected[i]);
+          REQUIRE(std::abs(got[i] - expected[i]) < 1e-9 * (1.0 + std::abs(expected[i])));
+        }
+      }
+    }
+  }
+  REQUIRE(Gp{}.log_marginal_likelihood_gradient() == std::array<double, 3>{});
+}
+
+namespace {
+
+// Projected gradient of the reference objective (map_objective, Eigen) at c: a coordinate at
+// a bound of `o` whose gradient points out of the box does not count.
+double reference_projected_gradient(const Config& c, const DataSet& data, const FitOptions& o) {
+  const auto g = objective(c, data, o).gradient;
+  const double theta[3] = {std::log(c.kernel.length_scales[0]), std::log(c.kernel.length_scales[1]),
+                           std::log(c.kernel.signal_variance)};
+  const double lower[3] = {std::log(o.min_length_scale), std::log(o.min_length_scale), std::log(o.min_signal_variance)};
+  const double upper[3] = {std::log(o.max_length_scale), std::log(o.max_length_scale), std::log(o.max_signal_variance)};
+  double worst = 0.0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const bool held = (theta[i] <= lower[i] + 1e-12 && g[i] < 0.0) || (theta[i] >= upper[i] - 1e-12 && g[i] > 0.0);
+    if (!held) worst = std::max(worst, std::abs(g[i]));
+  }
+  return worst;
+}
+
+}  // namespace
+
+// The reference: the offline fit (Eigen + NLopt, four starts, the initial one among them).
+// 12 data sets per mean, half GP samples at the responder's scale, half responder-like
+// penalised rates (whose fits go to sf2 ~ 10-100), from the responder's l = 0.1, sf2 = 0.01.
+// Measured when written: the tick fit ended within 1e-13 of the offline optimum in all 12 with
+// the ML mean and 10 of 12 with the fixed one; in the other two it ended in another local
+// maximum (0.27 and 2.2 nats lower), from which the offline fit's other starts escape.
+// Required: every end point a stationary point of the reference objective (projected
+// gradient <= 1e-5), its value the reference's value there; the offline optimum reached
+// (1e-9 relative) in all 12 with the ML mean and at least 10 with the fixed; never above it.
+TEST_CASE("tick-path MAP fit: stationary points of the reference objective, mostly its optimum") {
+  for (const MeanKind mean_kind : {MeanKind::fixed, MeanKind::ml_constant}) {
+    std::size_t reached = 0;
+    for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+      Config initial;
+      initial.kernel.length_scales = {0.1, 0.1};
+      initial.mean_kind = mean_kind;
+      const std::size_t n = 5 + (seed * 7) % 26;
+      const DataSet data =
+          seed % 2 == 0 ? responder_data(n, 3900 + seed) : gp_sample(Config{}, n, 3900 + seed);
+      const auto offline = erm::gp::fit_hyperparameters<2>(data.x, data.y, initial);
+      REQUIRE(offline.status == Status::ok);
+      Gp gp = build(initial, data);
+      const auto tick = erm::gp::tick_map_fit(gp, FitOptions{}, 100);
+      CAPTURE(erm::gp::to_string(mean_kind), seed, n, tick.objective, offline.objective.value, tick.iterations);
+      REQUIRE(tick.status == Status::ok);
+      REQUIRE(tick.converged);
+      const double scale = 1.0 + std::abs(offline.objective.value);
+      REQUIRE(std::abs(objective(gp.config(), data, FitOptions{}).value - tick.objective) < 1e-10 * scale);
+      REQUIRE(reference_projected_gradient(gp.config(), data, FitOptions{}) < 1e-5);
+      REQUIRE(tick.objective <= offline.objective.value + 1e-9 * scale);
+      reached += tick.objective >= offline.objective.value - 1e-9 * scale ? 1 : 0;
+    }
+    CAPTURE(erm::gp::to_string(mean_kind), reached);
+    REQUIRE(reached >= (mean_kind == MeanKind::ml_constant ? 12u : 10u));
+  }
+}
+
+// As in the responder: one point more and every target one step older at each step, the fit
+// warm-started from the last, at most 8 iterations. 10 responses of 30 steps, ML mean, the
+// offline fit from scratch at every step as the reference. Measured when written: median gap
+// to the offline optimum 3e-5 nats (with 4 iterations 0.08, with 16 below 1e-13); the largest
+// ones (up to 15 nats) and a few negative ones (down to -1.8: the warm start holds a better
+// maximum than the offline starts find) are other local maxima. Required: the median gap
+// below 1e-3; every fit bounded, no worse than its start, the GP left at the value reported;
+// no heap use.
+TEST_CASE("tick-path MAP fit, warm-started along responses: bounded, allocation-free, near the optimum") {
+  constexpr std::size_t kIterations = 8;
+  const std::size_t max_evaluations = 2 + kIterations * (erm::gp::kTickFitMaxHalvings + 1);
+  std::vector<double> gaps;
+  std::uint64_t allocations = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    Config initial;
+    initial.kernel.length_scales = {0.1, 0.1};
+    initial.mean_kind = MeanKind::ml_constant;
+    const DataSet last = responder_data(30, 4000 + seed);
+    Gp gp = build(initial, {});
+    for (std::size_t n = 1; n <= 30; ++n) {
+      DataSet data = responder_data(n, 4000 + seed);  // targets with ages n .. 1
+      data.x.assign(last.x.begin(), last.x.begin() + static_cast<std::ptrdiff_t>(n));
+      REQUIRE(usable(gp.add_point(data.x[n - 1], data.y[n - 1])));
+      REQUIRE(gp.set_targets(data.y) == Status::ok);
+      if (n < 2) continue;
+      const double start = erm::gp::map_objective_value(gp, FitOptions{});
+      erm::test::AllocationScope scope;
+      const auto tick = erm::gp::tick_map_fit(gp, FitOptions{}, kIterations);
+      allocations += scope.allocations();
+      CAPTURE(seed, n, start, tick.objective, tick.iterations, tick.evaluations);
+      REQUIRE(tick.status == Status::ok);
+      REQUIRE(tick.iterations <= kIterations);
+      REQUIRE(tick.evaluations <= max_evaluations);
+      REQUIRE(tick.objective >= start);
+      REQUIRE(erm::gp::map_objective_value(gp, FitOptions{}) == tick.objective);
+      gaps.push_back(erm::gp::fit_hyperparameters<2>(data.x, data.y, initial).objective.value - tick.objective);
+    }
+  }
+  std::sort(gaps.begin(), gaps.end());
+  CAPTURE(gaps.front(), gaps[gaps.size() / 2], gaps.back());
+  REQUIRE(gaps[gaps.size() / 2] < 1e-3);
+  REQUIRE(allocations == 0);
+  {
+    const erm::test::AllocationScope control;  // the counter does see heap use
+    std::vector<double> v(16, 1.0);
+    REQUIRE(control.allocations() >= 1);
+    REQUIRE(v.size() == 16);
+  }
+}
+
+TEST_CASE("tick-path MAP fit refuses no data and bad options, leaving the GP as it was") {
+  Gp empty;
+  REQUIRE(erm::gp::tick_map_fit(empty, FitOptions{}, 8).status == Status::empty);
+  REQUIRE(empty.config().kernel.length_scales == Config{}.kernel.length_scales);
+  Gp gp = build(Config{}, responder_data(6, 4100));
+  const Gp::Prediction before = predicted(gp, {0.4, 0.2});
+  FitOptions bad;
+  bad.min_length_scale = 2.0;
+  bad.max_length_scale = 1.0;
+  REQUIRE(erm::gp::tick_map_fit(gp, bad, 8).status == Status::invalid_argument);
+  REQUIRE(max_difference(predicted(gp, {0.4, 0.2}), before) == 0.0);
+  // Zero iterations: the start, clamped into the box, and nothing else.
+  const auto none = erm::gp::tick_map_fit(gp, FitOptions{}, 0);
+  REQUIRE(none.status == Status::ok);
+  REQUIRE(none.iterations == 0);
+  REQUIRE(none.evaluations == 0);
+  REQUIRE(max_difference(predicted(gp, {0.4, 0.2}), before) == 0.0);
 }
 
 TEST_CASE("exp_nonpositive is within 2 ulp of std::exp on [-708, 0] and 0 below") {

@@ -291,7 +291,7 @@ TEST_CASE("to_rgb_image copies the frame", "[render]") {
 // box_blur_3x3_error: each case worked by hand; per channel a lone 255 spreads as 255/9 per
 // window it falls into, and at the corner edge replication counts it 4, 2, 2 and 1 times.
 TEST_CASE("box_blur_3x3_error: flat, a lone pixel inside, a lone pixel in the corner") {
-  const double values = static_cast<double>(erm::hal::kImageValues);
+  const double values = 255.0 * 255.0;  // e_t's unit: each value on [0, 1], summed
   Image frame;
   frame.pixels.fill(137);
   CHECK(box_blur_3x3_error(frame) == 0.0);
@@ -299,7 +299,7 @@ TEST_CASE("box_blur_3x3_error: flat, a lone pixel inside, a lone pixel in the co
   frame.pixels.fill(0);
   for (std::size_t ch = 0; ch < 3; ++ch) frame.at(20, 30, ch) = 255;
   // The pixel itself keeps 255 - 255/9; its eight neighbours get 255/9.
-  const double inside = 3.0 * 255.0 * 255.0 * (64.0 / 81.0 + 8.0 / 81.0) / values;
+  const double inside = 3.0 * 255.0 * 255.0 * (64.0 / 81.0 + 8.0 / 81.0) / values;  // 8/3
   CHECK(box_blur_3x3_error(frame) == Approx(inside).epsilon(1e-12));
 
   frame.pixels.fill(0);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "runtime/cli/number_file.hpp"  // InputError
+#include "sim/render/lighting.hpp"
 #include "sim/scenario/scenario.hpp"
 
 using namespace erm::sim;
@@ -121,9 +122,9 @@ TEST_CASE("the nine committed scenarios load with the paper's Table D2 values") 
     CHECK(s.paper.replications_20kmh == 20);
     CHECK(s.paper.replications_30kmh == expected[i].replications_30kmh);
     CHECK(s.ego.target_speed_kmh == 20.0);
-    // Detection in the paper happened about 8 m from the obstacle; the files trigger at 8-9 m.
-    CHECK(s.manual_trigger_distance_m >= 8.0);
-    CHECK(s.manual_trigger_distance_m <= 10.0);
+    // METHOD.md D5: Test 2 triggers 12 m centre to centre in every scenario (1.44 s at 30 km/h,
+    // as the paper's "about 8 m" detections at 20 km/h).
+    CHECK(s.manual_trigger_distance_m == 12.0);
     REQUIRE_FALSE(s.obstacle.parts.empty());
     for (const ObstaclePart& part : s.obstacle.parts) {
       if (const auto* box = std::get_if<BoxShape>(&part.shape)) {
@@ -208,7 +209,7 @@ TEST_CASE("malformed files: one line naming the file, the field and the problem"
         "bad.json: obstacle.parts[0].box.offset_m[2]: must be in [0, 10], got -0.5");
   CHECK(load_error(edited(R"("lateral_offset_m": 0.0)", R"("lateral_offset_m": 2.5)")) ==
         "bad.json: obstacle.lateral_offset_m: must be in [-1.75, 1.75], got 2.5");
-  CHECK(load_error(edited(R"("ule": 35)", R"("ule": -1)")) == "bad.json: paper.ule: must be in [0, 65025], got -1");
+  CHECK(load_error(edited(R"("ule": 35)", R"("ule": -1)")) == "bad.json: paper.ule: must be in [0, 12288], got -1");
   CHECK(load_error(edited(R"("replications_30kmh": 100)", R"("replications_30kmh": 0)")) ==
         "bad.json: paper.replications_30kmh: must be in [1, 10000], got 0");
 }
@@ -287,8 +288,34 @@ TEST_CASE("load_suite: sorted by id, ids unique, only scenario_*.json") {
         (empty.path / "nope").string() + ": not a directory");
 }
 
+// METHOD.md D3: the paper suite has one fixed light; the robustness suite draws it per run.
+TEST_CASE("suites: the paper suite's light is fixed, the robustness suite's the same scenarios drawn") {
+  const std::vector<Scenario> paper = load_suite(ERM_SCENARIO_DIR);
+  const std::vector<Scenario> robustness = load_suite(std::string(ERM_SCENARIO_DIR) + "/robustness");
+  REQUIRE(paper.size() == 9);
+  REQUIRE(robustness.size() == 9);
+  for (std::size_t i = 0; i < paper.size(); ++i) {
+    INFO("scenario " << paper[i].id);
+    CHECK(robustness[i].id == paper[i].id);
+    CHECK(robustness[i].obstacle.parts.size() == paper[i].obstacle.parts.size());
+    CHECK(robustness[i].manual_trigger_distance_m == paper[i].manual_trigger_distance_m);
+    for (std::uint32_t rep = 0; rep < 20; ++rep) {
+      const ScenarioDraw d = draw(paper[i], 1, rep);
+      REQUIRE(d.sun_elevation_deg == FixedLight::sun_elevation_deg);
+      REQUIRE(d.sun_azimuth_deg == FixedLight::sun_azimuth_deg);
+      REQUIRE(d.brightness == FixedLight::brightness);
+      REQUIRE(d.haze == FixedLight::haze);
+      // The same placement in both suites: only the light differs.
+      const ScenarioDraw drawn = draw(robustness[i], 1, rep);
+      REQUIRE(drawn.start_distance_m == d.start_distance_m);
+      REQUIRE(drawn.lateral_offset_m == d.lateral_offset_m);
+    }
+    CHECK(draw(robustness[i], 1, 0).sun_azimuth_deg != draw(robustness[i], 1, 1).sun_azimuth_deg);
+  }
+}
+
 TEST_CASE("draw: reproducible, varied, within the ranges, centred") {
-  const std::vector<Scenario> suite = load_suite(ERM_SCENARIO_DIR);
+  const std::vector<Scenario> suite = load_suite(std::string(ERM_SCENARIO_DIR) + "/robustness");  // drawn light
   const Scenario& s = suite.at(0);
   const Randomisation& r = s.randomisation;
 

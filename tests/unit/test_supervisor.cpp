@@ -97,6 +97,8 @@ struct Bench {
   bool repeat_frame = false;
   hal::Duration frame_age{};
   hal::Duration policy_age{};
+  double speed_mps = 5.56;  // cruising at 20 km/h
+  hal::Duration vehicle_age{};
 
   TickInputs inputs() {
     if (!repeat_frame) {
@@ -109,6 +111,8 @@ struct Bench {
     in.policy_action = policy;
     in.policy_timestamp = now - policy_age;
     in.manual_trigger = trigger;
+    in.vehicle.speed_mps = speed_mps;
+    in.vehicle_timestamp = now - vehicle_age;
     return in;
   }
   TickOutput tick() {
@@ -372,7 +376,7 @@ TEST_CASE("an observation model without a usable e_t is a failsafe, with the rea
       {std::numeric_limits<double>::infinity(), TransitionReason::observation_not_finite},
       {Status::io_error, TransitionReason::observation_invalid},
       {-0.5, TransitionReason::observation_invalid},
-      {255.0 * 255.0 + 1.0, TransitionReason::observation_invalid},
+      {12288.0 + 1.0, TransitionReason::observation_invalid},
   }};
   for (std::size_t k = 0; k < cases.size(); ++k) {
     CAPTURE(k);
@@ -388,7 +392,7 @@ TEST_CASE("an observation model without a usable e_t is a failsafe, with the rea
   }
   auto b = std::make_unique<Bench>();
   b->recover();
-  REQUIRE(b->tick(255.0 * 255.0).state == SupervisorState::monitoring);  // the domain's edge is valid
+  REQUIRE(b->tick(12288.0).state == SupervisorState::monitoring);  // the domain's edge is valid
 }
 
 TEST_CASE("several faults at once: all flagged, the first in check order is the reason", "[supervisor]") {
@@ -623,6 +627,8 @@ TEST_CASE("10,000 ticks with the GP-UCB responder allocate nothing", "[superviso
       in.frame = &frame;
       in.policy_action = {0.6, 0.5};
       in.policy_timestamp = now;
+      in.vehicle.speed_mps = 5.56;
+      in.vehicle_timestamp = now;
       in.manual_trigger = k % 1000 == 500;
       const TickOutput out = supervisor->tick(in);
       ++ticks_in[static_cast<std::size_t>(out.state)];
@@ -674,6 +680,8 @@ TEST_CASE("the VAE adapters run the float and int8 models on the tick path", "[s
       in.now = now;
       in.frame = &frame;
       in.policy_timestamp = now;
+      in.vehicle.speed_mps = 5.56;
+      in.vehicle_timestamp = now;
       now += 50ms;
       return supervisor->tick(in);
     };
@@ -698,9 +706,96 @@ TEST_CASE("the VAE adapters run the float and int8 models on the tick path", "[s
     in.now = now;
     in.frame = &frame;
     in.policy_timestamp = now;
+    in.vehicle.speed_mps = 5.56;
+    in.vehicle_timestamp = now;
     const TickOutput out = supervisor->tick(in);
     REQUIRE(out.state == SupervisorState::failsafe);
     REQUIRE(has(out.flags, TickFlag::observation_fault));
     now += 50ms;
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The arming rule (detector_arming.hpp): fire only once the window held steady driving.
+
+TEST_CASE("arming: M steady ticks arm it; a speed spread above the bound, a slow car or a take-over disarm it", "[supervisor][arming]") {
+  DetectorArming arming;
+  arming.configure(ArmingConfig{}, 15);  // 1 m/s at the least, spread <= 0.5 m/s
+  for (int k = 0; k < 14; ++k) REQUIRE_FALSE(arming.observe(true, 5.56));
+  REQUIRE(arming.observe(true, 5.56));  // the 15th steady tick
+  // Spread exactly at the bound still counts as steady; a hair above it does not.
+  for (int k = 0; k < 14; ++k) (void)arming.observe(true, 5.0);
+  REQUIRE(arming.observe(true, 5.5));
+  REQUIRE_FALSE(arming.observe(true, 4.99));  // window now 5.0 .. 5.5 and 4.99: spread 0.51
+  // Pulling away at 2 m/s^2 (0.1 m/s per tick): 15 ticks span 1.4 m/s, never steady.
+  arming.reset();
+  for (int k = 0; k < 40; ++k) REQUIRE_FALSE(arming.observe(true, 1.0 + 0.1 * k));
+  // A crawl below min_speed_mps is not driving; nor is a take-over; nor an unknown speed.
+  arming.reset();
+  for (int k = 0; k < 30; ++k) REQUIRE_FALSE(arming.observe(true, 0.9));
+  for (int k = 0; k < 15; ++k) (void)arming.observe(true, 5.56);
+  REQUIRE(arming.armed());
+  REQUIRE_FALSE(arming.observe(false, 5.56));  // a response or the failsafe
+  for (int k = 0; k < 14; ++k) REQUIRE_FALSE(arming.observe(true, 5.56));
+  REQUIRE(arming.observe(true, 5.56));
+  REQUIRE_FALSE(arming.observe(true, kNan));
+  // The first campaign's rule: armed whatever the speed.
+  arming.configure(ArmingConfig{.require_steady = false}, 15);
+  REQUIRE(arming.observe(false, kNan));
+  REQUIRE(validate(ArmingConfig{.max_speed_spread_mps = 0.0})[0] != '\0');
+  REQUIRE(validate(ArmingConfig{.min_speed_mps = kNan})[0] != '\0');
+  REQUIRE(validate(ArmingConfig{})[0] == '\0');
+}
+
+TEST_CASE("arming: a rising error while the car pulls away does not start a response; steady again, it does", "[supervisor][arming]") {
+  auto b = std::make_unique<Bench>();
+  b->speed_mps = 0.0;  // standing after a stop
+  b->recover();
+  // Pulling away at 2 m/s^2 with e_t far above ULe: the detector fires every tick once its window
+  // is full, but the window never holds steady driving, so nothing starts.
+  int fired_unarmed = 0;
+  for (int k = 0; k < 28; ++k) {
+    b->speed_mps = 0.1 * k;
+    const TickOutput out = b->tick(kHigh);
+    REQUIRE(out.state == SupervisorState::monitoring);
+    REQUIRE_FALSE(has(out.flags, TickFlag::detector_armed));
+    fired_unarmed += has(out.flags, TickFlag::detector_fired) ? 1 : 0;
+  }
+  CHECK(fired_unarmed >= 10);
+  // Cruising at 4 m/s (more than 0.5 m/s above the ramp's end): M = 15 steady ticks later the
+  // firing starts the response.
+  b->speed_mps = 4.0;
+  for (int k = 0; k < 14; ++k) {
+    const TickOutput out = b->tick(kHigh);
+    REQUIRE(out.state == SupervisorState::monitoring);
+  }
+  const TickOutput armed = b->tick(kHigh);
+  REQUIRE(has(armed.flags, TickFlag::detector_armed));
+  REQUIRE(armed.state == SupervisorState::responding);
+  REQUIRE(b->last_transition().reason == TransitionReason::detector_fired);
+}
+
+TEST_CASE("arming: a stale or implausible vehicle status is a fault only while the rule needs the speed", "[supervisor][arming]") {
+  auto b = std::make_unique<Bench>();
+  b->recover();
+  b->vehicle_age = 150ms;  // older than vehicle_timeout_ms = 100
+  const TickOutput stale = b->tick(kNominal);
+  REQUIRE(stale.state == SupervisorState::failsafe);
+  REQUIRE(has(stale.flags, TickFlag::vehicle_stale));
+  REQUIRE(b->last_transition().reason == TransitionReason::vehicle_stale);
+  b->vehicle_age = {};
+  b->recover();
+  b->speed_mps = -1.0;
+  REQUIRE(b->tick(kNominal).state == SupervisorState::failsafe);
+  b->speed_mps = kNan;
+  REQUIRE(has(b->tick(kNominal).flags, TickFlag::vehicle_stale));
+
+  SupervisorConfig config = test_config();
+  config.arming.require_steady = false;
+  auto c = std::make_unique<Bench>(config);
+  c->vehicle_age = 10s;  // never received: not needed without the rule
+  c->recover();
+  const TickOutput fire = c->tick_until_responding(kHigh);
+  REQUIRE_FALSE(has(fire.flags, TickFlag::vehicle_stale));
+  REQUIRE(has(fire.flags, TickFlag::detector_armed));
 }

@@ -121,7 +121,7 @@ TEST_CASE("float inference: e_t as the detector defines it, no allocation per fr
       const double d = 255.0 * batch.reconstruction()[(c * 3) * 4096 + p] - frames[0].pixels[p * 3 + c];
       sum += d * d;
     }
-  CHECK(e0.value() == Approx(sum / kImageValues).epsilon(1e-5));
+  CHECK(e0.value() == Approx(sum / (255.0 * 255.0)).epsilon(1e-5));  // D1: summed, on [0, 1]
 
   erm::test::AllocationScope scope;
   for (int k = 0; k < 20; ++k) REQUIRE(vae->reconstruction_error(frames[static_cast<std::size_t>(k % 3)]).ok());

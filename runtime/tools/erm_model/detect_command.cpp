@@ -19,7 +19,7 @@ int detect_command(int argc, const char* const* argv) {
                  "ticks ahead, fires when the last q extrapolated values all exceed ULe.");
   args.required("errors", "FILE", "errors e_t: one value per line, or CSV with --column")
       .option("column", "NAME", "CSV column holding the errors")
-      .required("ule", "E", "threshold ULe on e_t (0-255 scale)")
+      .required("ule", "E", "threshold ULe on e_t (summed squared error on [0, 1])")
       .option("window", "M", "errors in the fit", "15")
       .option("horizon", "K", "ticks extrapolated ahead", "7")
       .option("confirm", "Q", "extrapolated values that must exceed ULe", "3")

@@ -19,7 +19,7 @@ namespace erm::tools {
 int infer_command(int argc, const char* const* argv) {
   cli::Args args("erm-model infer",
                  "Reconstructs a 64x64 RGB PNG with the VAE (z = mu unless --sample) and prints e_t,\n"
-                 "the mean squared pixel error on the 0-255 scale (the detector's input).");
+                 "the summed squared error over the 12,288 values on [0, 1] (the detector's input, METHOD.md D1).");
   args.required("model", "MODEL", "the VAE: .safetensors (float; erm-model train or PyTorch's state_dict) or .ermq (int8)")
       .required("image", "PNG", "a 64x64 RGB (or grey/palette, converted) PNG")
       .option("out", "PNG", "write the reconstruction here")

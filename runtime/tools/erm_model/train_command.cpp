@@ -33,7 +33,7 @@ namespace {
 struct EpochRecord {
   int epoch = 0;
   double train_loss = 0.0, train_squared_error = 0.0, train_kl = 0.0;
-  cli::Summary validation;  // e_t, 0-255 scale
+  cli::Summary validation;  // e_t: summed squared error on [0, 1]
   double images_per_s = 0.0;
 };
 
@@ -94,7 +94,7 @@ int train_command(int argc, const char* const* argv) {
   cli::Args args("erm-model train",
                  "Trains the World Models VAE on nominal frames (a dataset from erm-sim dataset) with\n"
                  "Adam: loss = summed squared error over pixels in [0, 1] + kl_weight * KL. Prints a\n"
-                 "progress bar per epoch and the validation error e_t (0-255 MSE) after each.");
+                 "progress bar per epoch and the validation error e_t (summed squared error on [0, 1]) after each.");
   args.required("dataset", "FILE", "frames from erm-sim dataset")
       .required("out", "MODEL", "the trained model, .safetensors (the PyTorch port's names)")
       .option("epochs", "N", "epochs in all (with --resume or --init: including those already done)", "10")

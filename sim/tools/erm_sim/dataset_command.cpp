@@ -1,6 +1,7 @@
 // erm-sim dataset: nominal, obstacle-free driving for VAE training. The autopilot drives
 // segments of a fixed length, each from a random point of the loop, in a random direction, at
-// 20 or 30 km/h, under random lighting (the scenarios' nominal ranges), with camera noise;
+// 20 or 30 km/h, under random lighting (the robustness suite's ranges) or the paper suite's one
+// fixed light (--lighting fixed, METHOD.md D3), with camera noise;
 // every tick's frame is written to a dataset file (sim/dataset/dataset_file.hpp).
 //
 // With --heading-offset-deg or --lateral-offset-m, a share of the drives starts turned from the
@@ -40,7 +41,9 @@ int dataset_command(int argc, const char* const* argv) {
       .option("drive-s", "T", "length of each drive segment, s", "30")
       .option("heading-offset-deg", "H", "perturbed drives start turned by up to H degrees from the lane", "0")
       .option("lateral-offset-m", "M", "perturbed drives start displaced by up to M m from the lane centre", "0")
-      .option("perturbed-share", "P", "share of the drives that start perturbed (with H or M > 0)", "0.5");
+      .option("perturbed-share", "P", "share of the drives that start perturbed (with H or M > 0)", "0.5")
+      .option("lighting", "KIND", "drawn (per drive, the robustness suite's ranges) or fixed (the paper\n"
+              "suite's one light, METHOD.md D3)", "drawn");
   if (!args.parse(argc, argv, 2)) return 0;
   const auto frames = static_cast<std::uint64_t>(args.get_int("frames", 1, 100'000'000));
   const auto seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
@@ -57,6 +60,12 @@ int dataset_command(int argc, const char* const* argv) {
   if (!(perturbed_share >= 0.0 && perturbed_share <= 1.0))
     throw cli::UsageError("--perturbed-share: must be in [0, 1], got " + args.get("perturbed-share"));
   const bool perturb = heading_offset_deg > 0.0 || lateral_offset_m > 0.0;
+  const std::string lighting_kind = args.get("lighting");
+  if (lighting_kind != "drawn" && lighting_kind != "fixed")
+    throw cli::UsageError("--lighting: expected drawn or fixed, got '" + lighting_kind + "'");
+  using Fixed = sim::FixedLight;
+  const sim::Lighting fixed_light =
+      sim::make_lighting(Fixed::sun_elevation_deg, Fixed::sun_azimuth_deg, Fixed::brightness, Fixed::haze);
 
   const sim::TownMap& map = sim::nominal_town();
   const sim::VehicleParams vehicle;
@@ -77,7 +86,9 @@ int dataset_command(int argc, const char* const* argv) {
     sim::Autopilot autopilot(map.road(), vehicle, lane, speed_mps);
     const double elevation = uniform_in(rng, 15.0, 75.0), azimuth = uniform_in(rng, 0.0, 360.0);
     const double brightness = uniform_in(rng, 0.8, 1.2), haze = uniform_in(rng, 0.0, 0.2);
-    const sim::Lighting lighting = sim::make_lighting(elevation, azimuth, brightness, haze);
+    // Drawn either way, so that the routes and the noise are the same for both kinds.
+    const sim::Lighting lighting =
+        lighting_kind == "fixed" ? fixed_light : sim::make_lighting(elevation, azimuth, brightness, haze);
     const std::uint64_t noise_seed = rng.next();
     while (!episode.done() && writer.frames() < frames) {
       (void)episode.step(autopilot.act(episode.vehicle()));

@@ -76,10 +76,19 @@ int experiment_command(int argc, const char* const* argv) {
       .option("hold-ticks", "H", "GP-UCB variant beyond METHOD.md: each action held H ticks, credited\n"
               "with the rate at the end of its hold (1 = the paper's)", "1")
       .option("manual-distance", "M", "Test 2's trigger distance, centre to centre along the lane, for every\n"
-              "scenario (a sensitivity study; default: each scenario file's)")
-      .option("standstill-end", "M", "a standstill ends a run only within M m of the obstacle (the\n"
-              "footprint's clearance where it stands); elsewhere the run goes\n"
-              "on (a sensitivity study; default: anywhere)")
+              "scenario (default: each scenario file's, 12 m in the paper suite, METHOD.md D5;\n"
+              "9 and 15 m are its sensitivity study)")
+      .option("end-rule", "RULE", "how a run ends: paper (METHOD.md D4: stopped within 10 m of the\n"
+              "obstacle or passed it = success, still short of it at the end = held\n"
+              "up) or first-campaign (a 1 s standstill anywhere or the episode's\n"
+              "end = success)", "paper")
+      .option("arming", "RULE", "when the detector may fire: steady (its window held steady driving under\n"
+              "the policy, runtime/executive/detector_arming.hpp) or window-full (the\n"
+              "first campaign's rule)", "steady")
+      .flag("false-alarms", "nominal drives (Test 1 only): every scenario's approach with the camera\n"
+            "blind to the obstacle and no response; reports per scenario and location\n"
+            "the share of drives on which the detector fired (--reps: drives per\n"
+            "scenario, default 50)")
       .option("actuators", "KIND", "typical (the car's lags and steering rate) or instant (none, and\n"
               "lock to lock in about a tick: a sensitivity study)", "typical")
       .flag("obstacle-share", "with --speed 30: also run every run with the camera blind to the\n"
@@ -104,6 +113,14 @@ int experiment_command(int argc, const char* const* argv) {
     throw cli::UsageError("--speed: must be 20 or 30, got " + args.get("speed"));
   config.replications = static_cast<int>(args.get_int("reps", 0, 100'000));
   config.responders = cli::split_list(args.get("responders"));
+  const bool false_alarm_study = args.given("false-alarms");
+  if (false_alarm_study) {
+    if (config.speed_kmh != 20.0) throw cli::UsageError("--false-alarms: needs --speed 20 (the detector triggers)");
+    if (args.given("responders")) throw cli::UsageError("--false-alarms: drives without a response; drop --responders");
+    config.responders = {"none"};
+    config.camera_sees_obstacle = false;
+    if (config.replications == 0) config.replications = 50;
+  }
   for (const auto& r : config.responders)
     if (r != "swerve" && !bo::make_responder(r, 1))
       throw cli::UsageError("--responders: unknown responder '" + r + "' (bo, random, none, brake, swerve, hold:A1:A2)");
@@ -133,11 +150,12 @@ int experiment_command(int argc, const char* const* argv) {
     if (config.speed_kmh != 30.0 || !(config.manual_trigger_distance_m > 0.0 && config.manual_trigger_distance_m <= 60.0))
       throw cli::UsageError("--manual-distance: needs --speed 30 and a distance in (0, 60] m, got " + args.get("manual-distance"));
   }
-  if (args.given("standstill-end")) {
-    config.standstill_end_clearance_m = args.get_double("standstill-end");
-    if (!(config.standstill_end_clearance_m >= 0.0 && config.standstill_end_clearance_m <= 100.0))
-      throw cli::UsageError("--standstill-end: must be in [0, 100] m, got " + args.get("standstill-end"));
-  }
+  if (args.get("end-rule") == "first-campaign") config.end_rule = sim::EndRule::first_campaign();
+  else if (args.get("end-rule") != "paper")
+    throw cli::UsageError("--end-rule: expected paper or first-campaign, got '" + args.get("end-rule") + "'");
+  if (args.get("arming") == "window-full") config.arming.require_steady = false;
+  else if (args.get("arming") != "steady")
+    throw cli::UsageError("--arming: expected steady or window-full, got '" + args.get("arming") + "'");
   if (args.get("actuators") == "instant") config.vehicle = sim::with_instant_actuators(config.vehicle);
   else if (args.get("actuators") != "typical")
     throw cli::UsageError("--actuators: expected typical or instant, got '" + args.get("actuators") + "'");
@@ -164,7 +182,12 @@ int experiment_command(int argc, const char* const* argv) {
 
   sim::CampaignSummary summary = sim::summarise(config, records);
   if (obstacle_share) summary.obstacle_shares = sim::obstacle_shares(summary, records, unseen);
-  sim::print_table(std::cout, config, summary, records);
+  if (false_alarm_study) {
+    summary.false_alarms = sim::false_alarms(config, records);
+    sim::print_false_alarms(std::cout, summary.false_alarms);
+  } else {
+    sim::print_table(std::cout, config, summary, records);
+  }
   std::cout << records.size() + unseen.size() << " runs in " << wall_s << " s\n";
   if (args.given("json")) {
     auto out = cli::open_output(args.get("json"));
