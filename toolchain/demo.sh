@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # make demo: the main job. A short run of the paper's campaign with the shipped model:
 #   1. the nine scenarios as the camera sees them (contact sheet);
-#   2. Test 1 at 20 km/h: the nine scenarios x 2 replications x the GP-UCB responder (bo), random
-#      actions and no action, in closed loop: autopilot, camera, int8 VAE, detector (ULe per
-#      location from runtime/models/vae.thresholds.json), the firmware's supervisor;
-#      prints Table 1's layout, writes every run as JSON, the Figure 3 analogue and top-down
-#      plots of scenario 1;
+#   2. Test 1 at 20 km/h under the decided protocol (METHOD.md section 8): the nine scenarios x
+#      the paper's 20 replications x the GP-UCB responder (bo), random actions and no action, in
+#      closed loop: autopilot, camera, int8 VAE, detector (ULe per location from
+#      runtime/models/vae.thresholds.json), the firmware's supervisor; prints Table 1 beside the
+#      paper's, how the runs ended and where the detector fired, writes every run as JSON, the
+#      Figure 3 analogue and top-down plots of scenario 1 (about 2 minutes here);
 #   3. the firmware binary: erm-ecu runs scenario 1 on its in-process ports (the simulated
 #      vehicle on a loopback CAN bus), its telemetry and transitions written out.
-# The full campaign at the paper's replication counts: erm-sim experiment (README, "Tools").
+# Both tests, every responder and the sensitivities: toolchain/campaign-report.sh (README).
 # usage: toolchain/demo.sh BIN_DIR      (outputs in build/demo/)
 set -euo pipefail
 bin="$1"
@@ -18,8 +19,8 @@ mkdir -p "$out"
 echo "== 1. the nine scenarios at their manual trigger distance"
 "$bin/erm-sim" contact-sheet --out "$out/contact_sheet.png"
 
-echo "== 2. Test 1 (20 km/h, detector trigger): 9 scenarios x 2 replications x bo, random, none"
-"$bin/erm-sim" experiment --speed 20 --reps 2 --responders bo,random,none \
+echo "== 2. Test 1 (20 km/h, detector trigger): 9 scenarios x 20 replications x bo, random, none"
+"$bin/erm-sim" experiment --speed 20 --responders bo,random,none \
   --model runtime/models/vae.ermq --thresholds runtime/models/vae.thresholds.json \
   --json "$out/campaign_20kmh.json" --figure "$out/figure3_scenario1.png" --plots "$out"
 

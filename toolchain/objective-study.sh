@@ -30,9 +30,9 @@ source "$(dirname "$0")/campaign-lib.sh"
 
 if [ "${REPORT_ONLY:-0}" != 1 ]; then
 run test1_instant --speed 20 --responders "$responders" --actuators instant
-run test1_instant_variant --speed 20 --responders bo --centred-targets --actuators instant
+run test1_instant_variant --speed 20 --responders bo-centred --actuators instant
 run test2_instant --speed 30 --responders "$responders" --actuators instant
-run test2_instant_variant --speed 30 --responders bo --centred-targets --actuators instant
+run test2_instant_variant --speed 30 --responders bo-centred --actuators instant
 run grid_test2 --speed 30 --reps 10 --responders "$grid" --objective-map "$images/objective_test2.png" --obstacle-share \
   --obstacle-share-map "$images/objective_test2_share.png"
 run grid_test2_instant --speed 30 --reps 10 --responders "$grid" --actuators instant \
@@ -75,14 +75,14 @@ header() {  # header NAME: Table 1's header and rule
   header test1_instant
   average test1_instant
   echo
-  echo "GP-UCB with centred targets (\`--centred-targets\`): $(average_of_one test1_instant_variant) %."
+  echo "GP-UCB with centred targets (\`bo-centred\`): $(average_of_one test1_instant_variant) %."
   echo
   echo "Test 2 (30 km/h, manual trigger at 9 m):"
   echo
   header test2_instant
   average test2_instant
   echo
-  echo "GP-UCB with centred targets (\`--centred-targets\`): $(average_of_one test2_instant_variant) %."
+  echo "GP-UCB with centred targets (\`bo-centred\`): $(average_of_one test2_instant_variant) %."
   echo
   early_rates test2_instant
   echo

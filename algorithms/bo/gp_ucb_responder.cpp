@@ -31,6 +31,7 @@ const char* validate(const ResponderConfig& c) noexcept {
   if (validate(c.maximiser) != base::Status::ok) return "maximiser: grid, starts or iterations out of range";
   if (c.hold_ticks < 1 || c.hold_ticks > c.response_steps) return "hold_ticks must be in [1, response_steps]";
   if (c.fit_iterations < 1 || c.fit_iterations > 50) return "fit_iterations must be in [1, 50]";
+  if (!(std::isfinite(c.error_scale) && c.error_scale > 0.0)) return "error_scale must be finite and > 0";
   switch (c.first_action) {
     case FirstAction::policy:
     case FirstAction::neutral:
@@ -54,7 +55,7 @@ base::Status GpUcbResponder::configure(const ResponderConfig& config) noexcept {
 
 void GpUcbResponder::begin(std::span<const double> errors_before) noexcept {
   filter_.reset();
-  for (const double e : errors_before) (void)filter_.push(e);  // non-finite ones are skipped
+  for (const double e : errors_before) (void)filter_.push(e * config_.error_scale);  // non-finite ones are skipped
   gp_.clear();
   (void)gp_.configure(config_.gp);  // no points: cheap; undoes the last response's fit
   rates_.clear();
@@ -103,7 +104,7 @@ ResponseStep GpUcbResponder::step(double error, hal::Action policy_action) noexc
   const std::size_t i = ++step_;
   trace_.step = i;
 
-  if (filter_.push(error) != base::Status::ok) {
+  if (filter_.push(error * config_.error_scale) != base::Status::ok) {
     pending_ = true;
     pending_action_ = hal::kSafeAction;
     pending_step_ = i;

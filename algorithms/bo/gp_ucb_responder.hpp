@@ -73,15 +73,22 @@ struct ResponderConfig {
   // penalty's tau) and the exploration schedule's t count decisions, so hold_ticks = 1 is the
   // paper's responder exactly.
   std::size_t hold_ticks = 1;
-  // An option of METHOD.md section 8 (D2), off by default: before each decision with at least
+  // The option of METHOD.md section 8 (D2), on by default since it won in both tests of the
+  // second campaign (docs/report/campaign.md; off: the fixed length-scale above, "bo-fixed"):
+  // before each decision with at least
   // two GP points, the kernel's length-scales and signal variance are MAP-fitted with
   // BoTorch's priors, Gamma(3, 6) and Gamma(2, 0.15) (gp_fit_options.hpp), by at most
   // fit_iterations bounded quasi-Newton steps on the tick path (gp_tick_fit.hpp), warm-started
   // from the previous decision's fit; each response starts again from gp's hyperparameters.
   // The noise stays fixed, the mean as configured. One point says nothing about the kernel
   // (with the ML mean its residual is 0), hence the two.
-  bool fit_hyperparameters = false;
+  bool fit_hyperparameters = true;
   std::size_t fit_iterations = 8;  // in [1, 50]
+  // A sensitivity of D1, 1 by default: e_t is multiplied by this before the rates are taken.
+  // The age penalty q(tau) is in absolute units, so the unit of e_t sets how much the rates
+  // weigh against it; 65025 / 12288 (detection::kMse255PerErrorUnit) is the first campaign's
+  // unit, the mean squared error on 0-255.
+  double error_scale = 1.0;
 };
 
 // One line per field, so a bad configuration is reported by name; "" if valid.

@@ -24,10 +24,27 @@ bool parse_held_action(const std::string& name, hal::Action& out) {
   return true;
 }
 
+bool apply_bo_variant(const std::string& name, ResponderConfig& config) {
+  if (name == "bo-fixed") {
+    config.fit_hyperparameters = false;
+  } else if (name == "bo-zero" || name == "bo-centred") {
+    config.fit_hyperparameters = false;
+    config.gp.mean_kind = gp::MeanKind::fixed;
+    config.gp.prior_mean = 0.0;
+    config.centre_targets = name == "bo-centred";
+  } else if (name == "bo-mse255") {
+    config.error_scale = 65025.0 / 12288.0;  // detection::kMse255PerErrorUnit
+  } else {
+    return false;
+  }
+  return true;
+}
+
 std::unique_ptr<Responder> make_responder(const std::string& name, std::uint64_t seed,
                                           const ResponderConfig& bo_config) {
-  if (name == "bo") {
-    ResponderConfig config = bo_config;
+  ResponderConfig variant = bo_config;
+  if (name == "bo" || apply_bo_variant(name, variant)) {
+    ResponderConfig config = variant;
     config.seed = seed;
     auto responder = std::make_unique<GpUcbResponder>();
     if (responder->configure(config) != base::Status::ok) return nullptr;

@@ -40,6 +40,13 @@ std::pair<double, double> tick_us_medians(const std::vector<RunRecord>& records,
   return {cli::summarize(response_us).median, cli::summarize(monitor_us).median};
 }
 
+// The paper's Table 1 for scenario i of this test: BO+GP's or random's success %.
+double paper_success_pct(const CampaignConfig& config, std::size_t i, bool bo) {
+  const PaperDefaults& p = config.scenarios[i].paper;
+  if (config.speed_kmh > 25.0) return bo ? p.bo_30kmh_pct : p.random_30kmh_pct;
+  return bo ? p.bo_20kmh_pct : p.random_20kmh_pct;
+}
+
 // Where the first trigger came, as bands of the bumper gap: the success rate of a band says
 // what a responder can do from there (from a false alarm far out, success is mostly luck).
 struct GapBand {
@@ -87,21 +94,13 @@ void write_gap_table(std::ostream& out, const std::vector<std::string>& responde
 // first campaign's rule, where the episode's end was a success.
 void write_end_table(std::ostream& out, const std::vector<std::string>& responders,
                      const std::vector<RunRecord>& records) {
-  const char* const kEnds[] = {"stopped", "passed", "held_up", "elapsed"};
   out << "How the runs ended:\n\n"
          "| responder | runs | stopped in front | passed | held up | hit the obstacle | hit something else | time elapsed |\n"
          "|---|---|---|---|---|---|---|---|\n";
   for (const auto& responder : responders) {
-    int runs = 0, hit_obstacle = 0, hit_other = 0;
-    int ends[std::size(kEnds)] = {};
-    for (const auto& r : records) {
-      if (r.responder != responder) continue;
-      ++runs;
-      if (r.end == "collision") ++(r.collision_with == "obstacle" ? hit_obstacle : hit_other);
-      for (std::size_t k = 0; k < std::size(kEnds); ++k) ends[k] += r.end == kEnds[k] ? 1 : 0;
-    }
-    out << "| " << responder << " | " << runs << " | " << ends[0] << " | " << ends[1] << " | " << ends[2] << " | "
-        << hit_obstacle << " | " << hit_other << " | " << ends[3] << " |\n";
+    const RunEnds e = run_ends(records, responder);
+    out << "| " << responder << " | " << e.runs << " | " << e.stopped << " | " << e.passed << " | " << e.held_up << " | "
+        << e.hit_obstacle << " | " << e.hit_other << " | " << e.elapsed << " |\n";
   }
 }
 
@@ -173,6 +172,32 @@ void write_obstacle_share_table(std::ostream& out, const CampaignSummary& s) {
 
 }  // namespace
 
+RunEnds run_ends(const std::vector<RunRecord>& records, const std::string& responder) {
+  RunEnds e;
+  for (const auto& r : records) {
+    if (r.responder != responder) continue;
+    ++e.runs;
+    if (r.end == "collision") ++(r.collision_with == "obstacle" ? e.hit_obstacle : e.hit_other);
+    e.stopped += r.end == "stopped" ? 1 : 0;
+    e.passed += r.end == "passed" ? 1 : 0;
+    e.held_up += r.end == "held_up" ? 1 : 0;
+    e.elapsed += r.end == "elapsed" ? 1 : 0;
+  }
+  return e;
+}
+
+TriggerShares trigger_shares(const std::vector<RunRecord>& records, const std::string& responder) {
+  TriggerShares t;
+  for (const auto& r : records) {
+    if (r.responder != responder) continue;
+    if (!r.triggered) ++t.none;
+    else if (r.at_trigger.bumper_gap_m < 4.0) ++t.close;
+    else if (r.at_trigger.bumper_gap_m < 20.0) ++t.target;
+    else ++t.far;
+  }
+  return t;
+}
+
 std::optional<double> early_error_rate(const RunRecord& record) {
   if (record.response_errors.size() < 3) return std::nullopt;
   const std::size_t k = std::min(kEarlySteps, record.response_errors.size());
@@ -217,8 +242,11 @@ void print_table(std::ostream& out, const CampaignConfig& config, const Campaign
       << (config.speed_kmh > 25.0 ? "manual trigger" : "detector trigger") << "\n";
   out << std::left << std::setw(10) << "scenario";
   for (const auto& r : s.responders) out << std::setw(22) << r;
-  out << "\n";
+  out << "paper: BO+GP  random\n";
+  double paper_sum[2] = {0.0, 0.0};
   for (std::size_t i = 0; i < s.scenario_ids.size(); ++i) {
+    paper_sum[0] += paper_success_pct(config, i, true);
+    paper_sum[1] += paper_success_pct(config, i, false);
     out << std::setw(10) << s.scenario_ids[i];
     for (std::size_t j = 0; j < s.responders.size(); ++j) {
       const CellSummary& c = s.cells[i][j];
@@ -228,7 +256,7 @@ void print_table(std::ostream& out, const CampaignConfig& config, const Campaign
            << c.runs;
       out << std::setw(22) << cell.str();
     }
-    out << "\n";
+    out << std::setw(14) << paper_success_pct(config, i, true) << paper_success_pct(config, i, false) << "\n";
   }
   out << std::setw(10) << "average";
   for (double a : s.average_pct) {
@@ -236,7 +264,8 @@ void print_table(std::ostream& out, const CampaignConfig& config, const Campaign
     cell << std::fixed << std::setprecision(1) << a;
     out << std::setw(22) << cell.str();
   }
-  out << "\n";
+  const double n = std::max<double>(1.0, static_cast<double>(s.scenario_ids.size()));
+  out << std::fixed << std::setprecision(1) << std::setw(14) << paper_sum[0] / n << paper_sum[1] / n << "\n";
   for (const auto& r : s.responders) {
     const auto centre = cli::summarize(trigger_distances(records, r, false));
     const auto gap = cli::summarize(trigger_distances(records, r, true));
@@ -245,6 +274,15 @@ void print_table(std::ostream& out, const CampaignConfig& config, const Campaign
         << centre.median << " m (min " << centre.min << ", max " << centre.max << "), bumper gap " << gap.median
         << " m; tick " << std::setprecision(0) << response_us << " us responding vs " << monitor_us
         << " us monitoring (medians of run means: the difference is the responder's step)\n";
+    const RunEnds e = run_ends(records, r);
+    out << "  ended: " << e.stopped << " stopped in front, " << e.passed << " passed, " << e.held_up << " held up, "
+        << e.hit_obstacle << " hit the obstacle, " << e.hit_other << " hit something else";
+    if (e.elapsed > 0) out << ", " << e.elapsed << " time elapsed";
+    out << "\n";
+    if (config.speed_kmh > 25.0) continue;
+    const TriggerShares t = trigger_shares(records, r);
+    out << "  first triggers by bumper gap: " << t.close << " < 4 m, " << t.target << " 4-20 m, " << t.far
+        << " >= 20 m, " << t.none << " none\n";
   }
   for (const ObstacleShare& o : s.obstacle_shares)
     out << std::setprecision(1) << o.responder << ": early error-rate " << o.seen_p50 << " per tick, " << o.unseen_p50
@@ -258,11 +296,13 @@ void write_markdown(std::ostream& out, const CampaignConfig& config, const Campa
     write_false_alarms_markdown(out, s.false_alarms);
     return;
   }
+  const auto paper_pct = [&](std::size_t i, bool bo) { return paper_success_pct(config, i, bo); };
   out << "| scenario |";
   for (const auto& r : s.responders) out << " " << r << " |";
-  out << "\n|---|";
-  for (std::size_t j = 0; j < s.responders.size(); ++j) out << "---|";
+  out << " paper: BO+GP | paper: random |\n|---|";
+  for (std::size_t j = 0; j < s.responders.size() + 2; ++j) out << "---|";
   out << "\n";
+  double paper_sum[2] = {0.0, 0.0};
   for (std::size_t i = 0; i < s.scenario_ids.size(); ++i) {
     out << "| " << s.scenario_ids[i] << " |";
     for (std::size_t j = 0; j < s.responders.size(); ++j) {
@@ -271,10 +311,14 @@ void write_markdown(std::ostream& out, const CampaignConfig& config, const Campa
       out << std::fixed << std::setprecision(0) << " " << c.success_pct() << " (" << 100 * ci.lo << "–" << 100 * ci.hi
           << ") |";
     }
-    out << "\n";
+    out << std::defaultfloat << " " << paper_pct(i, true) << " | " << paper_pct(i, false) << " |\n";
+    paper_sum[0] += paper_pct(i, true);
+    paper_sum[1] += paper_pct(i, false);
   }
   out << "| **average** |";
   for (double a : s.average_pct) out << std::fixed << std::setprecision(1) << " **" << a << "** |";
+  const double n = std::max<double>(1.0, static_cast<double>(s.scenario_ids.size()));
+  out << " **" << paper_sum[0] / n << "** | **" << paper_sum[1] / n << "** |";
   out << "\n\n";
   const char* trigger = config.speed_kmh > 25.0 ? "manual" : "detector";
   for (const auto& r : s.responders) {
@@ -309,6 +353,14 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
   json.key("actuators").begin_object().field("throttle_lag_s", config.vehicle.throttle_lag_s)
       .field("brake_lag_s", config.vehicle.brake_lag_s).field("steer_lag_s", config.vehicle.steer_lag_s)
       .field("max_steer_rate_radps", config.vehicle.max_steer_rate_radps).end_object();
+  const bo::ResponderConfig& b = config.bo;
+  json.key("bo").begin_object().field("first_action", bo::to_string(b.first_action))
+      .field("length_scale", b.gp.kernel.length_scales[0]).field("smoothing_window", static_cast<std::uint64_t>(b.smoothing.window))
+      .field("gp_mean", gp::to_string(b.gp.mean_kind)).field("centred_targets", b.centre_targets)
+      .field("hold_ticks", static_cast<std::uint64_t>(b.hold_ticks))
+      .field("fit_iterations", static_cast<std::uint64_t>(b.fit_hyperparameters ? b.fit_iterations : 0))
+      .field("error_scale", b.error_scale).end_object();
+  json.field("arming", config.arming.require_steady ? "steady" : "window-full");
   json.key("summary").begin_object();
   for (std::size_t j = 0; j < s.responders.size(); ++j) {
     const auto centre = cli::summarize(trigger_distances(records, s.responders[j], false));

@@ -41,6 +41,19 @@ struct CampaignSummary {
 
 CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRecord>& records);
 
+// How one responder's runs ended (sim/episode's EndRule, RunRecord::end).
+struct RunEnds {
+  int runs = 0, stopped = 0, passed = 0, held_up = 0, hit_obstacle = 0, hit_other = 0, elapsed = 0;
+};
+RunEnds run_ends(const std::vector<RunRecord>& records, const std::string& responder);
+
+// Where one responder's first triggers came, by bumper gap: issue 17's target is >= 80 % of
+// them within 4-20 m (close: < 4 m, far: >= 20 m, none: never triggered).
+struct TriggerShares {
+  int close = 0, target = 0, far = 0, none = 0;
+};
+TriggerShares trigger_shares(const std::vector<RunRecord>& records, const std::string& responder);
+
 // What the method's objective saw early in a response: per run of `responder` whose (last)
 // response lasted at least 3 steps, the mean error-rate over its first kEarlySteps steps,
 // (e_k - e_1) / (k - 1) with k = min(kEarlySteps, steps); ascending. outcome: 1 successes only,

@@ -76,11 +76,13 @@ struct Randomisation {
   Range haze;               // fraction of light lost over 100 m; 0 = clear air (README)
 };
 
-// The paper's values for this scenario (Table D2), used as defaults by the experiments.
+// The paper's values for this scenario: Table D2's (defaults of the experiments) and its
+// Table 1's success rates (what a campaign's table shows beside its own).
 struct PaperDefaults {
   double ule = 0.0;  // detection threshold on e_t (summed squared error on [0, 1])
   int replications_20kmh = 0;
   int replications_30kmh = 0;
+  double bo_20kmh_pct = 0.0, random_20kmh_pct = 0.0, bo_30kmh_pct = 0.0, random_30kmh_pct = 0.0;
 };
 
 struct Scenario {

@@ -167,10 +167,16 @@ Scenario parse(const cli::JsonValue& document, const std::string& path) {
   s.episode_s = root.at("episode_s").number_in(1.0, 600.0);
 
   const JsonField paper = root.at("paper");
-  paper.allow_only({"ule", "replications_20kmh", "replications_30kmh"});
+  paper.allow_only({"ule", "replications_20kmh", "replications_30kmh", "success_pct"});
   s.paper.ule = paper.at("ule").number_in(0.0, 12288.0);  // e_t's range (METHOD.md D1)
   s.paper.replications_20kmh = static_cast<int>(paper.at("replications_20kmh").integer_in(1, 10000));
   s.paper.replications_30kmh = static_cast<int>(paper.at("replications_30kmh").integer_in(1, 10000));
+  const JsonField success = paper.at("success_pct");
+  success.allow_only({"bo_20kmh", "random_20kmh", "bo_30kmh", "random_30kmh"});
+  s.paper.bo_20kmh_pct = success.at("bo_20kmh").number_in(0.0, 100.0);
+  s.paper.random_20kmh_pct = success.at("random_20kmh").number_in(0.0, 100.0);
+  s.paper.bo_30kmh_pct = success.at("bo_30kmh").number_in(0.0, 100.0);
+  s.paper.random_30kmh_pct = success.at("random_30kmh").number_in(0.0, 100.0);
 
   check_relations(s, root);
   return s;

@@ -81,9 +81,17 @@ double distance(const ActionPoint& a, const ActionPoint& b) { return std::hypot(
 // search tests below are about that variant: with a zero mean every action tried while the
 // error rises (target > 0) looks worse than any untried one (mu = 0 there), and that is what
 // makes the responder jump on until it finds falling errors. The default ML constant mean
-// predicts the data's average for untried actions instead (see its own test below).
-ResponderConfig zero_mean_config() {
+// predicts the data's average for untried actions instead (see its own test below). Both on the
+// fixed kernel these synthetic bowls were designed for (length-scale 0.1): the responder's
+// default MAP fit ("bo-fixed" turns it off) has its own tests.
+ResponderConfig fixed_kernel_config() {
   ResponderConfig config;
+  config.fit_hyperparameters = false;
+  return config;
+}
+
+ResponderConfig zero_mean_config() {
+  ResponderConfig config = fixed_kernel_config();
   config.gp.mean_kind = erm::gp::MeanKind::fixed;
   config.gp.prior_mean = 0.0;
   return config;
@@ -182,6 +190,23 @@ TEST_CASE("responder: GP data are the applied actions with their penalised rates
   REQUIRE(r.trace().beta == Approx(0.0448));  // t = i - 1 = 3
   REQUIRE(r.trace().mean == r.gp().constant_mean());  // the ML constant of these targets
   REQUIRE(r.trace().mean != 0.0);
+}
+
+TEST_CASE("responder: error_scale multiplies the rates, not the age penalty (the D1 sensitivity)") {
+  // The same errors as above in the first campaign's unit: rates x 65025/12288, q unchanged.
+  ResponderConfig config;
+  config.smoothing = {Smoothing::none, 1, 0.5};
+  config.error_scale = 65025.0 / 12288.0;
+  GpUcbResponder r;
+  REQUIRE(r.configure(config) == Status::ok);
+  r.begin(std::vector<double>{29.0, 30.0});
+  for (double e : {30.0, 32.0, 31.0, 35.0}) (void)r.step(e, {0.5, 0.5});
+  const AgePenalty q;
+  const double rates[] = {2.0, -1.0, 4.0};
+  for (std::size_t j = 0; j < 3; ++j)
+    REQUIRE(r.gp().target(j) == Approx(config.error_scale * rates[j] + q(3 - j)).margin(1e-9));
+  config.error_scale = 0.0;
+  REQUIRE(r.configure(config) == Status::invalid_argument);
 }
 
 TEST_CASE("responder: the first action follows the configured policy") {
@@ -335,8 +360,11 @@ TEST_CASE("responder, fitted hyperparameters: bounded, reset per response, alloc
   REQUIRE(bounded == fitted_steps);
   REQUIRE(kernel_moved == fitted_steps);
 
-  // Off (the default): no fit, the configured kernel throughout.
+  // Off ("bo-fixed"): no fit, the configured kernel throughout.
+  ResponderConfig off;
+  off.fit_hyperparameters = false;
   GpUcbResponder plain;
+  REQUIRE(plain.configure(off) == Status::ok);
   plain.begin(before);
   for (int i = 0; i < 10; ++i) (void)plain.step(errors[static_cast<std::size_t>(i)], {0.5, 0.5});
   REQUIRE(plain.trace().fit_evaluations == 0);
@@ -595,7 +623,7 @@ TEST_CASE("responder, ML mean (the default): returns to the best tried action wh
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     const ActionPoint optimum = bowl_optimum(seed, kRadius);
     for (int ml = 0; ml < 2; ++ml) {
-      const BowlResponse b = bowl_response(ml == 1 ? ResponderConfig{} : zero_mean_config(), optimum, kRadius, seed);
+      const BowlResponse b = bowl_response(ml == 1 ? fixed_kernel_config() : zero_mean_config(), optimum, kRadius, seed);
       decisions[ml] += b.decisions;
       at_best[ml] += b.at_best_tried;
       bool entered = false;
@@ -772,4 +800,35 @@ TEST_CASE("responders by name: brake and hold:A1:A2 hold their action; malformed
   for (const char* bad : {"hold:", "hold:0.5", "hold:0.5:", "hold:0.5:1.5", "hold:-0.1:0.5", "hold:0.5:0.5x",
                           "hold:nan:0.5", "hold:0.5,0.5", "halt"})
     CHECK_FALSE(erm::bo::make_responder(bad, 1));
+}
+
+TEST_CASE("factory: each bo variant changes exactly its own field of the configuration") {
+  using erm::bo::ResponderConfig;
+  const ResponderConfig base;
+  const auto variant = [&](const char* name) {
+    ResponderConfig c = base;
+    REQUIRE(erm::bo::apply_bo_variant(name, c));
+    REQUIRE(erm::bo::make_responder(name, 1) != nullptr);
+    return c;
+  };
+  CHECK(base.fit_hyperparameters);  // D2's option is bo's default
+  const ResponderConfig fixed = variant("bo-fixed");
+  CHECK_FALSE(fixed.fit_hyperparameters);
+  CHECK(fixed.gp.mean_kind == base.gp.mean_kind);
+  const ResponderConfig zero = variant("bo-zero");
+  CHECK(zero.gp.mean_kind == erm::gp::MeanKind::fixed);
+  CHECK(zero.gp.prior_mean == 0.0);
+  CHECK_FALSE(zero.centre_targets);
+  CHECK_FALSE(zero.fit_hyperparameters);
+  const ResponderConfig centred = variant("bo-centred");
+  CHECK(centred.gp.mean_kind == erm::gp::MeanKind::fixed);
+  CHECK(centred.centre_targets);
+  CHECK_FALSE(centred.fit_hyperparameters);
+  const ResponderConfig mse = variant("bo-mse255");
+  CHECK(mse.error_scale == Approx(65025.0 / 12288.0));
+  CHECK(mse.gp.mean_kind == erm::gp::MeanKind::ml_constant);  // the decided defaults stay
+  CHECK(mse.fit_hyperparameters);
+  ResponderConfig untouched = base;
+  for (const char* other : {"bo", "random", "bo-", "bo-zeroes", "none"}) CHECK_FALSE(erm::bo::apply_bo_variant(other, untouched));
+  CHECK(untouched.gp.mean_kind == base.gp.mean_kind);
 }

@@ -39,7 +39,8 @@ const std::string kValid = R"({
     "sun_elevation_deg": [15, 75], "sun_azimuth_deg": [0, 360], "brightness": [0.8, 1.2], "haze": [0, 0.2]
   },
   "episode_s": 30,
-  "paper": {"ule": 35, "replications_20kmh": 20, "replications_30kmh": 100}
+  "paper": {"ule": 35, "replications_20kmh": 20, "replications_30kmh": 100,
+            "success_pct": {"bo_20kmh": 80, "random_20kmh": 10, "bo_30kmh": 82, "random_30kmh": 5}}
 }
 )";
 
@@ -102,16 +103,17 @@ TEST_CASE("the nine committed scenarios load with the paper's Table D2 values") 
     const char* type;
     double ule;
     int replications_30kmh;
+    double bo_20, random_20, bo_30, random_30;  // Table 1 (METHOD.md section 7)
   };
-  const Expected expected[9] = {{'A', "car", 35, 100},
-                                {'B', "garbage_container", 38, 20},
-                                {'B', "motorcycle", 38, 20},
-                                {'C', "car", 38, 20},
-                                {'C', "vending_machine", 38, 20},
-                                {'D', "car", 29, 20},
-                                {'D', "atm", 29, 20},
-                                {'E', "car", 32, 40},
-                                {'E', "street_sign", 32, 40}};
+  const Expected expected[9] = {{'A', "car", 35, 100, 80, 10, 82, 5},
+                                {'B', "garbage_container", 38, 20, 65, 20, 90, 25},
+                                {'B', "motorcycle", 38, 20, 75, 35, 75, 10},
+                                {'C', "car", 38, 20, 75, 50, 80, 25},
+                                {'C', "vending_machine", 38, 20, 75, 25, 85, 70},
+                                {'D', "car", 29, 20, 45, 5, 55, 40},
+                                {'D', "atm", 29, 20, 75, 30, 70, 25},
+                                {'E', "car", 32, 40, 70, 25, 25, 7.5},
+                                {'E', "street_sign", 32, 40, 80, 15, 57.5, 17.5}};
   for (std::size_t i = 0; i < suite.size(); ++i) {
     const Scenario& s = suite[i];
     INFO(s.source);
@@ -121,6 +123,10 @@ TEST_CASE("the nine committed scenarios load with the paper's Table D2 values") 
     CHECK(s.paper.ule == expected[i].ule);
     CHECK(s.paper.replications_20kmh == 20);
     CHECK(s.paper.replications_30kmh == expected[i].replications_30kmh);
+    CHECK(s.paper.bo_20kmh_pct == expected[i].bo_20);
+    CHECK(s.paper.random_20kmh_pct == expected[i].random_20);
+    CHECK(s.paper.bo_30kmh_pct == expected[i].bo_30);
+    CHECK(s.paper.random_30kmh_pct == expected[i].random_30);
     CHECK(s.ego.target_speed_kmh == 20.0);
     // METHOD.md D5: Test 2 triggers 12 m centre to centre in every scenario (1.44 s at 30 km/h,
     // as the paper's "about 8 m" detections at 20 km/h).
@@ -210,6 +216,8 @@ TEST_CASE("malformed files: one line naming the file, the field and the problem"
   CHECK(load_error(edited(R"("lateral_offset_m": 0.0)", R"("lateral_offset_m": 2.5)")) ==
         "bad.json: obstacle.lateral_offset_m: must be in [-1.75, 1.75], got 2.5");
   CHECK(load_error(edited(R"("ule": 35)", R"("ule": -1)")) == "bad.json: paper.ule: must be in [0, 12288], got -1");
+  CHECK(load_error(edited(R"("bo_30kmh": 82)", R"("bo_30kmh": 101)")) ==
+        "bad.json: paper.success_pct.bo_30kmh: must be in [0, 100], got 101");
   CHECK(load_error(edited(R"("replications_30kmh": 100)", R"("replications_30kmh": 0)")) ==
         "bad.json: paper.replications_30kmh: must be in [1, 10000], got 0");
 }

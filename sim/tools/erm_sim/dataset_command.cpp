@@ -9,7 +9,13 @@
 // the car back: the data then also holds views at an angle to the lane, which lane-following on
 // a loop without junctions never shows (CARLA's junctions gave the paper's VAE such views).
 // Without them, the random draws and so the files are the same as before these options existed.
+//
+// With --approach-share, that share of the drives starts in the forward lane 10-90 m before one
+// of the five locations A-E (drawn uniformly): more coverage of the roads the scenarios approach
+// on (issue 17), still without any obstacle. The draws of the other drives are unchanged.
 
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <numbers>
 
@@ -42,6 +48,8 @@ int dataset_command(int argc, const char* const* argv) {
       .option("heading-offset-deg", "H", "perturbed drives start turned by up to H degrees from the lane", "0")
       .option("lateral-offset-m", "M", "perturbed drives start displaced by up to M m from the lane centre", "0")
       .option("perturbed-share", "P", "share of the drives that start perturbed (with H or M > 0)", "0.5")
+      .option("approach-share", "P", "share of the drives that start on a scenario's approach: the forward\n"
+              "lane, 10-90 m before location A-E", "0")
       .option("lighting", "KIND", "drawn (per drive, the robustness suite's ranges) or fixed (the paper\n"
               "suite's one light, METHOD.md D3)", "drawn");
   if (!args.parse(argc, argv, 2)) return 0;
@@ -60,6 +68,9 @@ int dataset_command(int argc, const char* const* argv) {
   if (!(perturbed_share >= 0.0 && perturbed_share <= 1.0))
     throw cli::UsageError("--perturbed-share: must be in [0, 1], got " + args.get("perturbed-share"));
   const bool perturb = heading_offset_deg > 0.0 || lateral_offset_m > 0.0;
+  const double approach_share = args.get_double("approach-share");
+  if (!(approach_share >= 0.0 && approach_share <= 1.0))
+    throw cli::UsageError("--approach-share: must be in [0, 1], got " + args.get("approach-share"));
   const std::string lighting_kind = args.get("lighting");
   if (lighting_kind != "drawn" && lighting_kind != "fixed")
     throw cli::UsageError("--lighting: expected drawn or fixed, got '" + lighting_kind + "'");
@@ -75,9 +86,18 @@ int dataset_command(int argc, const char* const* argv) {
   hal::Image frame;
   cli::ProgressBar bar("dataset", frames);
   while (writer.frames() < frames) {
-    const sim::Lane lane = rng.uniform() < 0.5 ? sim::Lane::forward : sim::Lane::backward;
+    sim::Lane lane = rng.uniform() < 0.5 ? sim::Lane::forward : sim::Lane::backward;
     const double speed_mps = (rng.uniform() < 0.5 ? 20.0 : 30.0) / 3.6;
     sim::NominalStart start{.loop_fraction = rng.uniform(), .lane = lane, .speed_mps = speed_mps, .duration_s = drive_s};
+    if (approach_share > 0.0 && rng.uniform() < approach_share) {
+      const char id = static_cast<char>('A' + std::min(4, static_cast<int>(5.0 * rng.uniform())));
+      const double before_m = uniform_in(rng, 10.0, 90.0);
+      const double length_m = map.road().length_m();
+      const double s_m = std::fmod(map.location(id)->s_m - before_m + length_m, length_m);
+      lane = sim::Lane::forward;
+      start.lane = lane;
+      start.loop_fraction = s_m / length_m;
+    }
     if (perturb && rng.uniform() < perturbed_share) {
       start.heading_offset_rad = uniform_in(rng, -heading_offset_deg, heading_offset_deg) * std::numbers::pi / 180.0;
       start.lateral_offset_m = uniform_in(rng, -lateral_offset_m, lateral_offset_m);

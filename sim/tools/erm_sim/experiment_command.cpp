@@ -60,8 +60,11 @@ int experiment_command(int argc, const char* const* argv) {
   args.option("suite", "DIR", "scenario directory ('paper' = sim/scenarios)", "paper")
       .option("speed", "KMH", "20 (Test 1) or 30 (Test 2)", "20")
       .option("reps", "N", "replications per scenario and responder (0 = the paper's, Table D2)", "0")
-      .option("responders", "LIST", "comma-separated: bo, random, none, brake, swerve, or hold:A1:A2 (one\n"
-              "action held through the response, A1 and A2 in [0, 1]: a study of the objective)",
+      .option("responders", "LIST", "comma-separated: bo, random, none, brake, swerve, hold:A1:A2 (one\n"
+              "action held through the response, A1 and A2 in [0, 1]: a study of the\n"
+              "objective), or a variant of bo: bo-fixed (the kernel not fitted), bo-zero\n"
+              "(the first campaign's GP: zero mean, kernel not fitted), bo-centred (bo-zero\n"
+              "with the rates centred), bo-mse255 (rates in the first campaign's unit of e_t)",
               "bo,random,none")
       .option("jobs", "J", "threads", "2")
       .option("seed", "S", "seed of the scenario draws and the responders", "1")
@@ -70,9 +73,9 @@ int experiment_command(int argc, const char* const* argv) {
       .option("thresholds", "FILE", "ULe per location", "runtime/models/vae.thresholds.json")
       .option("ule-key", "KEY", "which ULe of the file: ule (Burr III, rho = 0.995) or ule_detector", "ule")
       .option("first-action", "KIND", "GP-UCB's data-free first step: neutral, policy or random", "neutral")
-      .option("length-scale", "L", "GP-UCB's kernel length-scale in both action components", "0.1")
+      .option("length-scale", "L", "GP-UCB's kernel length-scale in both action components (where the\n"
+              "MAP fit starts; fixed with bo-fixed)", "0.1")
       .option("smoothing-window", "W", "GP-UCB's moving-average window on e_t before the rate", "3")
-      .flag("centred-targets", "GP-UCB variant beyond METHOD.md: penalised rates centred on their mean")
       .option("hold-ticks", "H", "GP-UCB variant beyond METHOD.md: each action held H ticks, credited\n"
               "with the rate at the end of its hold (1 = the paper's)", "1")
       .option("manual-distance", "M", "Test 2's trigger distance, centre to centre along the lane, for every\n"
@@ -123,7 +126,7 @@ int experiment_command(int argc, const char* const* argv) {
   }
   for (const auto& r : config.responders)
     if (r != "swerve" && !bo::make_responder(r, 1))
-      throw cli::UsageError("--responders: unknown responder '" + r + "' (bo, random, none, brake, swerve, hold:A1:A2)");
+      throw cli::UsageError("--responders: unknown responder '" + r + "' (" + bo::kResponderNames + ", swerve)");
   if (config.responders.empty()) throw cli::UsageError("--responders: empty list");
   const bool has_held = std::any_of(config.responders.begin(), config.responders.end(),
                                     [](const std::string& r) { return r.starts_with("hold:"); });
@@ -141,7 +144,6 @@ int experiment_command(int argc, const char* const* argv) {
   const double length_scale = args.get_double("length-scale");
   config.bo.gp.kernel.length_scales = {length_scale, length_scale};
   config.bo.smoothing.window = static_cast<std::size_t>(args.get_int("smoothing-window", 1, 30));
-  config.bo.centre_targets = args.given("centred-targets");
   config.bo.hold_ticks = static_cast<std::size_t>(args.get_int("hold-ticks", 1, 30));
   if (const char* problem = bo::validate(config.bo); *problem != '\0')
     throw cli::UsageError(std::string("--first-action/--length-scale/--smoothing-window/--hold-ticks: ") + problem);
