@@ -1,5 +1,6 @@
 #include "algorithms/calibration/burr.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -10,14 +11,11 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kMinusInf = -std::numeric_limits<double>::infinity();
 
-// ln(1 + e^t) without overflow for large t and without losing e^t for very negative t.
-// The Burr laws are built from ln(1 + x'^-c) = softplus(-c ln x') and ln(1 + x'^c) =
-// softplus(c ln x'), which keeps x'^(+-c) itself out of the arithmetic.
-double softplus(double t) {
-  return t > 0.0 ? t + std::log1p(std::exp(-t)) : std::log1p(std::exp(t));
-}
-
 }  // namespace
+
+// max(t, 0) + ln(1 + e^-|t|): the same value either side of 0, without a branch, which the
+// fits' inner loop would mispredict on every other point.
+double softplus(double t) { return std::max(t, 0.0) + std::log1p(std::exp(-std::fabs(t))); }
 
 double Burr3::logpdf(double x) const {
   const double z = (x - loc) / scale;

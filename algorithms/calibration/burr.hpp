@@ -5,6 +5,11 @@
 
 namespace erm::calibration {
 
+// ln(1 + e^t) without overflow for large t and without losing e^t for very negative t.
+// The Burr laws are built from ln(1 + x'^-c) = softplus(-c ln x') and ln(1 + x'^c) =
+// softplus(c ln x'), which keeps x'^(+-c) itself out of the arithmetic.
+double softplus(double t);
+
 // F(x') = (1 + x'^-c)^-d for x' = (x - loc) / scale > 0.
 struct Burr3 {
   double c;

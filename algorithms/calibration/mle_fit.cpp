@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <functional>
+#include <iterator>
 #include <limits>
 #include <nlopt.hpp>
+#include <numbers>
 #include <string>
 #include <utility>
 
@@ -39,6 +42,24 @@ constexpr double kFTolAbs = 1e-11;    // on the mean negative log-likelihood per
 constexpr int kMaxEvaluationsPerStart = 2000;
 constexpr std::size_t kStarts = 3;  // best grid points refined locally
 
+// Large samples: the whole search (grid, starts, restart: some 2,000-2,600 evaluations) runs on
+// kCoarsePoints evenly spaced order statistics, whose mean log-likelihood is the sample's to a
+// fraction of a percent; then each finer level (kLevelFactor times the points, the whole sample
+// last) only refines the coarser level's optimum, in a few dozen evaluations (10^7 values:
+// 16,384 -> 65,536 -> ... -> 4,194,304 -> 10^7 points, about 25 evaluations of the whole).
+// The refinements stop on a finer change of the objective than the search: the Burr optimum lies
+// in a long flat valley (loc, scale and c trade off), along which BOBYQA's steps gain little
+// each, and stopping at kFTolAbs would leave it ~1e-6 nats per point short of the search's.
+// Samples up to kSingleLevelMax points are searched whole, as before.
+constexpr std::size_t kCoarsePoints = 1 << 14;
+constexpr std::size_t kLevelFactor = 4;
+constexpr std::size_t kSingleLevelMax = 4 * kCoarsePoints;
+constexpr double kRefineStep = 0.05;  // log units: the coarser optimum is close
+constexpr double kRefineFTolAbs = 1e-13;
+// For the progress estimate: evaluations a whole search and a refinement typically take.
+constexpr double kSearchEvaluations = 3000.0;
+constexpr double kRefineEvaluations = 80.0;
+
 struct SampleSummary {
   double min;
   double median;
@@ -56,12 +77,6 @@ SampleSummary summarise(std::span<const double> sorted) {
 
 std::size_t parameter_count(Distribution distribution) {
   return parameter_names(distribution).size();
-}
-
-double mean(std::span<const double> values, auto transform) {
-  double sum = 0.0;
-  for (const double x : values) sum += transform(x);
-  return sum / static_cast<double>(values.size());
 }
 
 // A parametric distribution with its log-likelihood and AIC on `sample`.
@@ -105,25 +120,62 @@ std::string check_fittable(Distribution distribution, std::span<const double> so
 //    n/d + sum ln G_1(x_i) = 0 gives d = -n / sum ln G_1(x_i), G_1 being that function at d = 1.
 //  - log-normal: ln(x - loc) is normal, so ln scale is its mean and s its standard deviation.
 // Clamping into the box keeps the constrained maximum: the profile is concave in d, unimodal in s.
-Params solve_closed_form(Distribution distribution, Params p, std::span<const double> sample) {
-  if (distribution == Distribution::burr3) {
-    const Burr3 unit_d{p.c, 1.0, p.loc, p.scale};
-    p.d = std::clamp(-1.0 / mean(sample, [&](double x) { return unit_d.logcdf(x); }), kBurrShapeMin,
-                     kBurrShapeMax);
-  } else if (distribution == Distribution::burr12) {
-    const Burr12 unit_d{p.c, 1.0, p.loc, p.scale};
-    p.d = std::clamp(-1.0 / mean(sample, [&](double x) { return unit_d.logsf(x); }), kBurrShapeMin,
-                     kBurrShapeMax);
-  } else {
-    const double log_scale = mean(sample, [&](double x) { return std::log(x - p.loc); });
-    const double variance = mean(sample, [&](double x) {
-      const double deviation = std::log(x - p.loc) - log_scale;
-      return deviation * deviation;
-    });
-    p.s = std::clamp(std::sqrt(variance), kLogNormalShapeMin, kLogNormalShapeMax);
-    p.scale = std::exp(log_scale);
+//
+// One pass over the sample gives both the solved parameters and the log-likelihood at them:
+// the sums the closed forms need (sum ln x', sum softplus, or the moments of ln(x - loc)) are
+// the sums the log-likelihood is made of. O(n), one log and one softplus per point, no
+// allocation: the objective of every evaluation of the search.
+struct Profile {
+  Params params;
+  double loglik;
+};
+
+constexpr double kMinusInf = -std::numeric_limits<double>::infinity();
+
+Profile profile_burr(Distribution distribution, Params p, std::span<const double> sample) {
+  const double sign = distribution == Distribution::burr3 ? -1.0 : 1.0;  // softplus(-c ln x') or (c ln x')
+  double sum_log_z = 0.0;
+  double sum_softplus = 0.0;
+  for (const double x : sample) {
+    const double z = (x - p.loc) / p.scale;
+    if (!(z > 0.0)) return {p, kMinusInf};  // outside the support (or NaN)
+    const double log_z = std::log(z);
+    sum_log_z += log_z;
+    sum_softplus += softplus(sign * p.c * log_z);
   }
-  return p;
+  const auto n = static_cast<double>(sample.size());
+  p.d = std::clamp(n / sum_softplus, kBurrShapeMin, kBurrShapeMax);
+  // ln pdf = ln(c d / scale) -/+ (c +/- 1) ln x' - (d + 1) softplus(...), summed.
+  const double log_z_weight = distribution == Distribution::burr3 ? -(p.c + 1.0) : p.c - 1.0;
+  return {p, n * std::log(p.c * p.d / p.scale) + log_z_weight * sum_log_z - (p.d + 1.0) * sum_softplus};
+}
+
+Profile profile_lognormal(Params p, std::span<const double> sample) {
+  // Moments of ln(x - loc) shifted by the first point's, so the variance keeps its digits.
+  const double shift = std::log(sample.front() - p.loc);
+  double sum = 0.0;
+  double sum_squares = 0.0;
+  for (const double x : sample) {
+    const double w = x - p.loc;
+    if (!(w > 0.0)) return {p, kMinusInf};
+    const double t = std::log(w) - shift;
+    sum += t;
+    sum_squares += t * t;
+  }
+  const auto n = static_cast<double>(sample.size());
+  const double mean_shifted = sum / n;
+  const double variance = std::max(0.0, sum_squares / n - mean_shifted * mean_shifted);
+  const double log_scale = shift + mean_shifted;
+  p.s = std::clamp(std::sqrt(variance), kLogNormalShapeMin, kLogNormalShapeMax);
+  p.scale = std::exp(log_scale);
+  // ln pdf = -t^2/2 - ln x' - ln(s scale) - ln(2 pi)/2 with ln x' = ln(x - loc) - ln scale:
+  // sum ln x' = sum - n mean (zero but for rounding), sum t^2 = n variance / s^2.
+  return {p, -0.5 * n * variance / (p.s * p.s) - (sum - n * mean_shifted) - n * std::log(p.s * p.scale) -
+                 0.5 * n * std::log(2.0 * std::numbers::pi)};
+}
+
+Profile profile(Distribution distribution, const Params& p, std::span<const double> sample) {
+  return distribution == Distribution::lognorm ? profile_lognormal(p, sample) : profile_burr(distribution, p, sample);
 }
 
 // The optimiser's coordinates: logarithms, so that the box is scale-free, of what is left once
@@ -181,16 +233,19 @@ class Coordinates {
 // point it has seen, so a local search that ends in an NLopt error still yields its progress.
 class Objective {
  public:
+  // `on_evaluation` (may be empty) is called after every evaluation, for progress reports.
   Objective(Distribution distribution, std::span<const double> sample,
-            const Coordinates& coordinates)
-      : distribution_(distribution), sample_(sample), coordinates_(coordinates) {}
+            const Coordinates& coordinates, std::function<void()> on_evaluation = {})
+      : distribution_(distribution), sample_(sample), coordinates_(coordinates),
+        on_evaluation_(std::move(on_evaluation)) {}
 
   Params params_at(const std::vector<double>& v) const {
-    return solve_closed_form(distribution_, coordinates_.decode(v), sample_);
+    return profile(distribution_, coordinates_.decode(v), sample_).params;
   }
 
+  // Allocates nothing once best_point_ has its size: the search's inner loop.
   double operator()(const std::vector<double>& v) {
-    const double loglik = log_likelihood(distribution_, params_at(v), sample_);
+    const double loglik = profile(distribution_, coordinates_.decode(v), sample_).loglik;
     // Finite everywhere in the box in exact arithmetic; a huge finite value keeps BOBYQA's
     // quadratic model sane should rounding ever produce -inf or NaN.
     const double value =
@@ -199,8 +254,12 @@ class Objective {
       best_value_ = value;
       best_point_ = v;
     }
+    ++evaluations_;
+    if (on_evaluation_) on_evaluation_();
     return value;
   }
+
+  std::size_t evaluations() const { return evaluations_; }
 
   static double call(const std::vector<double>& v, std::vector<double>& /*gradient*/, void* self) {
     return (*static_cast<Objective*>(self))(v);
@@ -212,20 +271,23 @@ class Objective {
   Distribution distribution_;
   std::span<const double> sample_;
   const Coordinates& coordinates_;
+  std::function<void()> on_evaluation_;
   double best_value_ = std::numeric_limits<double>::infinity();
   std::vector<double> best_point_;
+  std::size_t evaluations_ = 0;
 };
 
 void search_locally(Objective& objective, const Coordinates& coordinates,
-                    const std::vector<double>& start) {
+                    const std::vector<double>& start, double initial_step = kInitialStep,
+                    double ftol = kFTolAbs) {
   nlopt::opt optimiser(nlopt::LN_BOBYQA, static_cast<unsigned>(start.size()));
   optimiser.set_lower_bounds(coordinates.lower());
   optimiser.set_upper_bounds(coordinates.upper());
   optimiser.set_min_objective(&Objective::call, &objective);
   optimiser.set_xtol_abs(kXTolAbs);
-  optimiser.set_ftol_abs(kFTolAbs);
+  optimiser.set_ftol_abs(ftol);
   optimiser.set_maxeval(kMaxEvaluationsPerStart);
-  optimiser.set_initial_step(kInitialStep);
+  optimiser.set_initial_step(initial_step);
   std::vector<double> point = coordinates.clamp(start);
   double value = 0.0;
   try {
@@ -263,27 +325,86 @@ std::vector<Params> initial_guesses(Distribution distribution, const SampleSumma
   return guesses;
 }
 
-Result<Fit> fit_parametric(Distribution distribution, std::span<const double> sorted) {
-  const SampleSummary summary = summarise(sorted);
-  const Coordinates coordinates(distribution, summary);
-  Objective objective(distribution, sorted, coordinates);
+// The sizes of the levels, coarsest first, the whole sample last.
+std::vector<std::size_t> level_sizes(std::size_t n) {
+  if (n <= kSingleLevelMax) return {n};
+  std::vector<std::size_t> sizes;
+  for (std::size_t m = kCoarsePoints; 2 * m < n; m *= kLevelFactor) sizes.push_back(m);
+  sizes.push_back(n);
+  return sizes;
+}
 
-  // Rank the guesses by likelihood, refine the best few, then restart once from the winner:
-  // a fresh trust region gets BOBYQA further along the flat valley of the Burr loc-scale-c
-  // trade-off.
+// m order statistics evenly spaced in rank, the smallest and the largest included (the
+// smallest bounds loc, the largest carries the tail).
+std::vector<double> order_statistics(std::span<const double> sorted, std::size_t m) {
+  std::vector<double> out(m);
+  const std::size_t last = sorted.size() - 1;
+  for (std::size_t i = 0; i < m; ++i) out[i] = sorted[i * last / (m - 1)];
+  return out;
+}
+
+// Reports the share of the estimated work (evaluations x points) done, over the levels.
+class WorkMeter {
+ public:
+  WorkMeter(const std::vector<std::size_t>& sizes, const FitProgress& progress) : progress_(progress) {
+    for (std::size_t k = 0; k < sizes.size(); ++k)
+      total_ += static_cast<double>(sizes[k]) * (k == 0 ? kSearchEvaluations : kRefineEvaluations);
+  }
+  // A level of `points` begins, expected to take `evaluations`.
+  void begin(std::size_t points, double evaluations) {
+    done_ += stage_;
+    points_ = static_cast<double>(points);
+    stage_ = points_ * evaluations;
+    in_stage_ = 0.0;
+  }
+  void evaluated() {
+    if (!progress_) return;
+    in_stage_ = std::min(in_stage_ + points_, 0.99 * stage_);  // a search may outrun its estimate
+    progress_(std::min(1.0, (done_ + in_stage_) / total_));
+  }
+
+ private:
+  const FitProgress& progress_;
+  double total_ = 0.0, done_ = 0.0, stage_ = 0.0, in_stage_ = 0.0, points_ = 0.0;
+};
+
+Result<Fit> fit_parametric(Distribution distribution, std::span<const double> sorted, const FitProgress& progress) {
+  const SampleSummary summary = summarise(sorted);  // of the whole sample, so every level shares the box
+  const Coordinates coordinates(distribution, summary);
+  const std::vector<std::size_t> sizes = level_sizes(sorted.size());
+  WorkMeter meter(sizes, progress);
+
+  // The coarsest level: rank the guesses by likelihood, refine the best few, then restart once
+  // from the winner: a fresh trust region gets BOBYQA further along the flat valley of the Burr
+  // loc-scale-c trade-off.
+  const std::vector<double> coarse = sizes.size() > 1 ? order_statistics(sorted, sizes.front()) : std::vector<double>{};
+  meter.begin(sizes.front(), kSearchEvaluations);
+  Objective search(distribution, sizes.size() > 1 ? std::span<const double>(coarse) : sorted, coordinates,
+                   [&] { meter.evaluated(); });
   std::vector<std::pair<double, std::vector<double>>> ranked;
   for (const Params& guess : initial_guesses(distribution, summary)) {
     std::vector<double> point = coordinates.clamp(coordinates.encode(guess));
-    ranked.emplace_back(objective(point), std::move(point));
+    ranked.emplace_back(search(point), std::move(point));
   }
   std::stable_sort(ranked.begin(), ranked.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   for (std::size_t i = 0; i < std::min(kStarts, ranked.size()); ++i) {
-    search_locally(objective, coordinates, ranked[i].second);
+    search_locally(search, coordinates, ranked[i].second);
   }
-  search_locally(objective, coordinates, objective.best_point());
+  search_locally(search, coordinates, search.best_point());
+  std::vector<double> best = search.best_point();
 
-  return scored(distribution, objective.params_at(objective.best_point()), sorted);
+  // The finer levels: each refines the optimum of the one before, from a small trust region.
+  for (std::size_t k = 1; k < sizes.size(); ++k) {
+    const std::vector<double> points = k + 1 < sizes.size() ? order_statistics(sorted, sizes[k]) : std::vector<double>{};
+    meter.begin(sizes[k], kRefineEvaluations);
+    Objective refine(distribution, k + 1 < sizes.size() ? std::span<const double>(points) : sorted, coordinates,
+                     [&] { meter.evaluated(); });
+    search_locally(refine, coordinates, best, kRefineStep, kRefineFTolAbs);
+    best = refine.best_point();
+  }
+  Objective whole(distribution, sorted, coordinates);
+  return scored(distribution, whole.params_at(best), sorted);
 }
 
 std::vector<double> sorted_copy(std::span<const double> sample) {
@@ -292,9 +413,15 @@ std::vector<double> sorted_copy(std::span<const double> sample) {
   return sorted;
 }
 
+Result<Fit> fit_sorted(Distribution distribution, std::span<const double> sorted, const FitProgress& progress) {
+  if (std::string problem = check_fittable(distribution, sorted); !problem.empty())
+    return Error{problem};
+  return fit_parametric(distribution, sorted, progress);
+}
+
 }  // namespace
 
-Result<Fit> fit(Distribution distribution, std::span<const double> sample) {
+Result<Fit> fit(Distribution distribution, std::span<const double> sample, const FitProgress& progress) {
   if (std::string problem = check_sample(sample); !problem.empty()) return Error{problem};
   std::vector<double> sorted = sorted_copy(sample);
   if (distribution == Distribution::empirical) {
@@ -304,17 +431,23 @@ Result<Fit> fit(Distribution distribution, std::span<const double> sample) {
     result.sorted_sample = std::move(sorted);
     return result;
   }
-  if (std::string problem = check_fittable(distribution, sorted); !problem.empty())
-    return Error{problem};
-  return fit_parametric(distribution, sorted);
+  return fit_sorted(distribution, sorted, progress);
 }
 
-Result<Fit> fit_auto(std::span<const double> sample) {
+Result<Fit> fit_auto(std::span<const double> sample, const FitProgress& progress) {
+  if (std::string problem = check_sample(sample); !problem.empty()) return Error{problem};
+  const std::vector<double> sorted = sorted_copy(sample);  // once for the three families
+  constexpr double kFamilies = static_cast<double>(std::size(kParametricFamilies));
   std::optional<Fit> best;
-  for (const Distribution family : kParametricFamilies) {
-    Result<Fit> candidate = fit(family, sample);
+  double family = 0.0;
+  for (const Distribution candidate_family : kParametricFamilies) {
+    const FitProgress share = [&](double done) {
+      if (progress) progress((family + done) / kFamilies);
+    };
+    Result<Fit> candidate = fit_sorted(candidate_family, sorted, share);
     if (!candidate) return candidate;  // auto needs every family fittable
     if (!best || *candidate->aic < *best->aic) best = *candidate;
+    family += 1.0;
   }
   return *best;
 }

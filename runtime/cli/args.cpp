@@ -5,6 +5,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "runtime/cli/message_text.hpp"
+
 namespace erm::cli {
 
 std::vector<std::string> split_list(const std::string& text, char separator) {
@@ -52,7 +54,7 @@ Args& Args::flag(const std::string& name, const std::string& help) {
 bool Args::parse(int argc, const char* const* argv, int first) {
   for (int i = first; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + arg + "' (see --help)");
+    if (arg.rfind("--", 0) != 0) throw UsageError("unexpected argument " + quote(arg) + " (see --help)");
     std::string name = arg.substr(2);
     std::optional<std::string> inline_value;
     if (const auto eq = name.find('='); eq != std::string::npos) {
@@ -60,7 +62,7 @@ bool Args::parse(int argc, const char* const* argv, int first) {
       name = name.substr(0, eq);
     }
     const auto it = specs_.find(name);
-    if (it == specs_.end()) throw UsageError("unknown option --" + name + " (see --help)");
+    if (it == specs_.end()) throw UsageError("unknown option --" + echo(name) + " (see --help)");
     if (it->second.metavar.empty()) {
       if (inline_value) throw UsageError("--" + name + " takes no value");
       values_.insert_or_assign(name, std::string("1"));  // a flag has no value; "1" marks it given
@@ -103,7 +105,7 @@ std::string Args::get(const std::string& name) const {
 double Args::get_double(const std::string& name) const {
   const std::string text = get(name);
   const auto value = parse_double(text);
-  if (!value) throw UsageError("--" + name + ": expected a number, got '" + text + "'");
+  if (!value) throw UsageError("--" + name + ": expected a number, got " + quote(text));
   return *value;
 }
 
@@ -113,7 +115,7 @@ long Args::get_int(const std::string& name, long min, long max) const {
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (ec != std::errc{} || end != text.data() + text.size() || value < min || value > max) {
     throw UsageError("--" + name + ": expected an integer in [" + std::to_string(min) + ", " +
-                     std::to_string(max) + "], got '" + text + "'");
+                     std::to_string(max) + "], got " + quote(text));
   }
   return value;
 }

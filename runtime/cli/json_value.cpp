@@ -3,10 +3,11 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <unordered_set>
+
+#include "runtime/cli/input_file.hpp"
+#include "runtime/cli/message_text.hpp"
 
 namespace erm::cli {
 
@@ -173,7 +174,7 @@ class Parser {
       if (peek() != '"') fail(pos_, members.empty() ? "expected a string key or '}'" : "expected a string key");
       const std::size_t key_pos = pos_;
       std::string key = string();
-      if (!seen.insert(key).second) fail(key_pos, "duplicate key '" + key + "'");
+      if (!seen.insert(key).second) fail(key_pos, "duplicate key " + quote(key));
       skip_whitespace();
       if (peek() != ':') fail(pos_, "expected ':' after object key");
       ++pos_;
@@ -400,11 +401,7 @@ JsonValue parse_json(std::string_view text, const std::string& source_name) {
 }
 
 JsonValue read_json_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_json(text.str(), path);
+  return parse_json(read_file_text(path, kMaxJsonFileBytes, "a JSON file"), path);
 }
 
 void write_json(JsonWriter& out, const JsonValue& value) {
@@ -472,14 +469,14 @@ JsonField JsonField::child(const JsonValue& value, std::string path) const {
 
 JsonField JsonField::at(std::string_view key) const {
   if (auto member = find(key)) return *member;
-  fail("missing field '" + std::string(key) + "'");
+  fail("missing field " + quote(key));
 }
 
 std::optional<JsonField> JsonField::find(std::string_view key) const {
   expect(JsonValue::Kind::object);
   const JsonValue* member = value_->find(key);
   if (!member) return std::nullopt;
-  return child(*member, path_.empty() ? std::string(key) : path_ + "." + std::string(key));
+  return child(*member, path_.empty() ? printable(key) : path_ + "." + printable(key));
 }
 
 bool JsonField::has(std::string_view key) const { return find(key).has_value(); }
@@ -488,7 +485,7 @@ std::vector<std::pair<std::string, JsonField>> JsonField::members() const {
   expect(JsonValue::Kind::object);
   std::vector<std::pair<std::string, JsonField>> out;
   for (const auto& [key, member] : value_->object()) {
-    out.emplace_back(key, child(member, path_.empty() ? key : path_ + "." + key));
+    out.emplace_back(key, child(member, path_.empty() ? printable(key) : path_ + "." + printable(key)));
   }
   return out;
 }
@@ -498,7 +495,7 @@ void JsonField::allow_only(std::initializer_list<std::string_view> keys) const {
   for (const auto& member : value_->object()) {
     bool known = false;
     for (const auto key : keys) known = known || member.first == key;
-    if (!known) fail("unknown field '" + member.first + "'");
+    if (!known) fail("unknown field " + quote(member.first));
   }
 }
 

@@ -72,7 +72,8 @@ const char* kind_name(JsonValue::Kind kind);
 // "source:line:column: message" (column counts code points from 1).
 JsonValue parse_json(std::string_view text, const std::string& source_name);
 
-// Reads and parses a file; the path is the source name in messages.
+// Reads and parses a file; the path is the source name in messages. The file is checked first
+// (input_file.hpp): a directory or device is refused, and so is one over kMaxJsonFileBytes.
 JsonValue read_json_file(const std::string& path);
 
 // Writes the DOM (integers as integers, so exact ones stay exact).

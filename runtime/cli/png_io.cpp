@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "runtime/cli/atomic_output.hpp"
+#include "runtime/cli/input_file.hpp"
 #include "runtime/cli/number_file.hpp"  // InputError
 
 namespace erm::cli {
@@ -43,7 +45,8 @@ void RgbImage::set(int x, int y, Rgb c) {
 }
 
 // libpng's simplified API reports errors through png_image::message rather than longjmp, so no
-// C++ frame is ever jumped over.
+// C++ frame is ever jumped over. Not png_image_write_to_file: on failure it removes `path`,
+// whatever that was (as root, a device node).
 void write_png(const std::string& path, const RgbImage& image) {
   if (image.width <= 0 || image.height <= 0) throw InputError(path + ": cannot write an empty image");
   png_image png{};
@@ -51,14 +54,20 @@ void write_png(const std::string& path, const RgbImage& image) {
   png.width = static_cast<png_uint_32>(image.width);
   png.height = static_cast<png_uint_32>(image.height);
   png.format = PNG_FORMAT_RGB;
-  if (!png_image_write_to_file(&png, path.c_str(), 0, image.pixels.data(), 0, nullptr)) {
+  std::vector<std::uint8_t> encoded(PNG_IMAGE_PNG_SIZE_MAX(png));
+  png_alloc_size_t size = encoded.size();
+  if (!png_image_write_to_memory(&png, encoded.data(), &size, 0, image.pixels.data(), 0, nullptr)) {
     const std::string message = png.message;
     png_image_free(&png);
     throw InputError(path + ": " + message);
   }
+  AtomicOutput out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(encoded.data()), static_cast<std::streamsize>(size));
+  out.commit();
 }
 
-RgbImage read_png(const std::string& path) {
+RgbImage read_png(const std::string& path, const std::function<std::string(int, int)>& check_size) {
+  check_input_file(path, kMaxPngFileBytes, "a PNG file");
   png_image png{};
   png.version = PNG_IMAGE_VERSION;
   if (!png_image_begin_read_from_file(&png, path.c_str())) {
@@ -67,10 +76,18 @@ RgbImage read_png(const std::string& path) {
     throw InputError(path + ": " + message);
   }
   png.format = PNG_FORMAT_RGB;
-  if (png.width > 1u << 15 || png.height > 1u << 15) {  // keeps int sizes and the buffer sane
+  const auto refuse = [&](const std::string& problem) {
     png_image_free(&png);
-    throw InputError(path + ": image too large");
+    throw InputError(path + ": " + problem);
+  };
+  if (check_size && png.width <= 1u << 30 && png.height <= 1u << 30) {  // the caller's check first: it says more
+    if (const std::string problem = check_size(static_cast<int>(png.width), static_cast<int>(png.height)); !problem.empty())
+      refuse(problem);
   }
+  const std::uint64_t pixels = std::uint64_t{png.width} * png.height;
+  if (pixels > kMaxPngPixels)
+    refuse(std::to_string(png.width) + "x" + std::to_string(png.height) + " pixels, over the limit of " +
+           std::to_string(kMaxPngPixels));
   RgbImage image(static_cast<int>(png.width), static_cast<int>(png.height));
   const png_color black{0, 0, 0};
   if (!png_image_finish_read(&png, &black, image.pixels.data(), 0, nullptr)) {
@@ -223,6 +240,17 @@ void draw_text(RgbImage& image, int x, int y, std::string_view text, Rgb c, int 
 int text_width(std::string_view text, int scale) {
   if (text.empty()) return 0;
   return (6 * static_cast<int>(text.size()) - 1) * scale;
+}
+
+std::string fit_text(std::string_view text, int max_width, int scale) {
+  if (text_width(text, scale) <= max_width) return std::string(text);
+  for (std::size_t keep = text.size(); keep-- > 0;) {
+    std::string cut(text.substr(0, keep));
+    while (!cut.empty() && cut.back() == ' ') cut.pop_back();  // "type for.." rather than "type for .."
+    cut += "..";
+    if (text_width(cut, scale) <= max_width) return cut;
+  }
+  return "";
 }
 
 }  // namespace erm::cli

@@ -3,6 +3,7 @@
 // people, and plots with axes, lines, markers and labels. Host-side only: allocates and throws.
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -32,11 +33,17 @@ struct RgbImage {
   friend bool operator==(const RgbImage&, const RgbImage&) = default;
 };
 
-// Errors throw InputError "path: libpng's message".
+// Errors throw InputError "path: libpng's message". The file is encoded in memory and written
+// through an AtomicOutput: a failed write leaves whatever was at `path` as it was.
 void write_png(const std::string& path, const RgbImage& image);
+
 // Any PNG libpng reads (gray, palette, 16-bit, with alpha) comes back as RGB8 in sRGB; an
-// alpha channel is composited over black, as a camera frame has no transparency.
-RgbImage read_png(const std::string& path);
+// alpha channel is composited over black, as a camera frame has no transparency. The header
+// (IHDR) is read before any pixel is decoded or allocated: a file over kMaxPngFileBytes, an
+// image over kMaxPngPixels, or one `check_size(width, height)` finds a problem with (it returns
+// the problem, "" if none) is refused with "path: problem".
+inline constexpr std::uint64_t kMaxPngPixels = 1u << 24;  // 4096 x 4096
+RgbImage read_png(const std::string& path, const std::function<std::string(int, int)>& check_size = {});
 
 // Each pixel becomes a factor × factor block (factor ≥ 1, else std::invalid_argument).
 RgbImage scale_nearest(const RgbImage& image, int factor);
@@ -56,5 +63,8 @@ void fill_circle(RgbImage& image, Point centre, int radius, Rgb c);
 // is the top-left of the first, and the text is 7 × scale pixels tall.
 void draw_text(RgbImage& image, int x, int y, std::string_view text, Rgb c, int scale = 1);
 int text_width(std::string_view text, int scale = 1);  // without the trailing gap
+// `text` cut to at most `max_width` pixels at `scale`, ending ".." where it was cut (the font
+// has no ellipsis); "" if not even that fits.
+std::string fit_text(std::string_view text, int max_width, int scale = 1);
 
 }  // namespace erm::cli

@@ -4,17 +4,21 @@
 #include <iostream>
 
 #include "runtime/cli/args.hpp"
+#include "runtime/cli/message_text.hpp"
 
 namespace erm::cli {
 
+// Messages are built from file names and values; every '...'-quoted value is cut to 80
+// characters and the whole kept to one line, however odd the text (a newline in a value, a
+// megabyte-long one that no caller cut).
 int run_tool(const std::string& program, const std::function<int()>& body) {
   try {
     return body();
   } catch (const UsageError& e) {
-    std::cerr << program << ": " << e.what() << '\n';
+    std::cerr << program << ": " << one_line(cut_quoted(e.what())) << '\n';
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << program << ": " << e.what() << '\n';
+    std::cerr << program << ": " << one_line(cut_quoted(e.what())) << '\n';
     return 1;
   }
 }

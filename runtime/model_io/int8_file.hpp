@@ -1,6 +1,6 @@
 #pragma once
 // The int8 model blob (.ermq, algorithms/int8/model_blob.hpp) on disk: read whole and checked,
-// or written through a temporary file renamed into place.
+// or written through a temporary file renamed into place (cli::AtomicOutput).
 
 #include <string>
 

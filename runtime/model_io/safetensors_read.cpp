@@ -1,10 +1,10 @@
 #include <algorithm>
-#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <new>
 #include <string>
 
+#include "runtime/cli/input_file.hpp"
 #include "runtime/cli/json_value.hpp"
 #include "runtime/model_io/little_endian.hpp"
 #include "runtime/model_io/printable.hpp"
@@ -69,7 +69,7 @@ TensorInfo parse_tensor(const std::string& name, const JsonField& field, std::ui
   const JsonField dtype_field = field.at("dtype");
   const std::string& dtype_name_text = dtype_field.as_string();
   const auto dtype = parse_dtype(dtype_name_text);
-  if (!dtype) dtype_field.fail("unknown dtype '" + dtype_name_text + "'");
+  if (!dtype) dtype_field.fail("unknown dtype " + cli::quote(dtype_name_text));
   t.dtype = *dtype;
 
   const JsonField shape_field = field.at("shape");
@@ -193,10 +193,13 @@ Outcome<SafetensorsFile> parse_safetensors(std::span<const std::uint8_t> file, c
 
 Outcome<SafetensorsFile> read_safetensors(const std::string& path) {
   using Result = Outcome<SafetensorsFile>;
-  // file_size, not tellg: it also refuses a directory, which an ifstream opens happily.
-  std::error_code ec;
-  const std::uint64_t size = std::filesystem::file_size(path, ec);
-  if (ec) return Result::failure(path + ": cannot open file: " + ec.message());
+  // A regular file of known size only: a directory opens happily as an ifstream, and a device
+  // or FIFO has no size to check before the whole of it is read.
+  cli::InputFile info;
+  if (auto problem = cli::input_file_problem(path, cli::kMaxModelFileBytes, "a model file", &info))
+    return Result::failure(*problem);
+  if (!info.regular) return Result::failure(path + ": not a regular file");
+  const std::uint64_t size = info.size;
   std::ifstream in(path, std::ios::binary);
   if (!in) return Result::failure(path + ": cannot open file");
   std::vector<std::uint8_t> bytes;

@@ -1,11 +1,9 @@
 #include <algorithm>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <set>
 #include <string>
 
+#include "runtime/cli/atomic_output.hpp"
 #include "runtime/cli/json_value.hpp"
 #include "runtime/model_io/little_endian.hpp"
 #include "runtime/model_io/printable.hpp"
@@ -147,23 +145,14 @@ Outcome<std::uint64_t> write_safetensors(const std::string& path, std::span<cons
   if (!bytes.ok()) return Result::failure(path + ": cannot write: " + bytes.error());
   const auto& data = bytes.value();
 
-  // Beside the target, so the rename stays on one file system and is atomic.
-  const std::string temp = path + ".partial";
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) return Result::failure(path + ": cannot create " + temp);
+  // Through a temporary file beside the target (cli::AtomicOutput), so `path` is either the old
+  // file or the complete new one, and a device given as the path is written, never replaced.
+  try {
+    cli::AtomicOutput out(path, std::ios::binary);
     out.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
-    out.close();
-    if (!out) {
-      std::remove(temp.c_str());
-      return Result::failure(path + ": write error (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::remove(temp.c_str());
-    return Result::failure(path + ": cannot rename " + temp + " into place: " + ec.message());
+    out.commit();
+  } catch (const cli::InputError& e) {
+    return Result::failure(e.what());
   }
   return Result::success(data.size());
 }

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 
 #include "algorithms/vae/vae_architecture.hpp"
+#include "runtime/model_io/printable.hpp"
 
 namespace erm::model_io {
 namespace {
@@ -28,12 +30,22 @@ bool is_vae_tensor(const std::string& name) {
                      [&](const vae::TensorInfo& t) { return tensor_name(t) == name; });
 }
 
+// A NaN or Inf weight makes the model compute NaN, or something silently wrong where a ReLU
+// swallows the NaN, and the firmware would run it; refused at load, as the int8 loader refuses
+// a non-finite scale. "" if all finite.
+std::string non_finite_problem(const SafetensorsFile& file, std::string_view name, const std::vector<float>& values) {
+  const auto bad = std::find_if(values.begin(), values.end(), [](float v) { return !std::isfinite(v); });
+  if (bad == values.end()) return "";
+  return file.source + ": " + tensor_label(name) + ": element " + std::to_string(bad - values.begin()) + " is " +
+         (std::isnan(*bad) ? "NaN" : *bad > 0 ? "+Inf" : "-Inf") + " (a model with non-finite weights is refused)";
+}
+
 Outcome<VaeFile> decode_vae(const SafetensorsFile& file, bool allow_optimizer_state) {
   for (const auto& t : file.tensors) {
     const bool optimizer = t.name == kFirstMoment || t.name == kSecondMoment;
     if (!is_vae_tensor(t.name) && !(optimizer && allow_optimizer_state))
-      return Outcome<VaeFile>::failure(file.source + ": tensor '" + t.name +
-                                       "': not a parameter of the World Models VAE (encoder.conv1 ... decoder.deconv4)");
+      return Outcome<VaeFile>::failure(file.source + ": " + tensor_label(t.name) +
+                                       ": not a parameter of the World Models VAE (encoder.conv1 ... decoder.deconv4)");
   }
   VaeFile out;
   out.metadata = file.metadata;
@@ -41,6 +53,8 @@ Outcome<VaeFile> decode_vae(const SafetensorsFile& file, bool allow_optimizer_st
   for (const auto& t : vae::kTensors) {
     auto values = f32_tensor(file, tensor_name(t), tensor_shape(t));
     if (!values.ok()) return Outcome<VaeFile>::failure(values.error());
+    if (auto problem = non_finite_problem(file, tensor_name(t), values.value()); !problem.empty())
+      return Outcome<VaeFile>::failure(problem);
     std::copy(values.value().begin(), values.value().end(), out.parameters.begin() + static_cast<std::ptrdiff_t>(t.offset));
   }
   return Outcome<VaeFile>::success(std::move(out));
@@ -53,7 +67,7 @@ Outcome<T> metadata_number(const SafetensorsFile& file, const char* key) {
   T value{};
   const auto [end, error] = std::from_chars(it->second.data(), it->second.data() + it->second.size(), value);
   if (error != std::errc{} || end != it->second.data() + it->second.size())
-    return Outcome<T>::failure(file.source + ": __metadata__." + key + ": '" + it->second + "' is not a whole number");
+    return Outcome<T>::failure(file.source + ": __metadata__." + key + ": " + cli::quote(it->second) + " is not a whole number");
   return Outcome<T>::success(value);
 }
 
@@ -78,6 +92,8 @@ Outcome<VaeCheckpoint> read_vae_checkpoint(const std::string& path) {
   if (!m.ok()) return Result::failure(m.error());
   auto v = f32_tensor(file.value(), kSecondMoment, block);
   if (!v.ok()) return Result::failure(v.error());
+  for (const auto& [name, moment] : {std::pair{kFirstMoment, &m}, std::pair{kSecondMoment, &v}})
+    if (auto problem = non_finite_problem(file.value(), name, moment->value()); !problem.empty()) return Result::failure(problem);
   auto steps = metadata_number<std::uint64_t>(file.value(), kAdamSteps);
   if (!steps.ok()) return Result::failure(steps.error());
   auto epochs = metadata_number<int>(file.value(), kEpochsDone);

@@ -2,10 +2,10 @@
 
 #include <array>
 #include <cstring>
-#include <filesystem>
 #include <span>
 
 #include "hal/base/crc32.hpp"
+#include "runtime/cli/input_file.hpp"
 #include "runtime/cli/number_file.hpp"
 
 namespace erm::sim {
@@ -57,8 +57,7 @@ Header make_header(std::uint64_t frames, std::uint64_t seed, std::uint32_t recor
 }  // namespace
 
 DatasetWriter::DatasetWriter(const std::string& path, std::uint64_t seed)
-    : path_(path), out_(path, std::ios::binary | std::ios::trunc), seed_(seed) {
-  if (!out_) fail(path_, "cannot open for writing");
+    : path_(path), out_(path, std::ios::binary), seed_(seed) {
   const Header placeholder = make_header(0, seed_, 0);  // rewritten by close()
   out_.write(reinterpret_cast<const char*>(placeholder.data()), static_cast<std::streamsize>(placeholder.size()));
 }
@@ -81,16 +80,16 @@ void DatasetWriter::close() {
   const Header header = make_header(frames_, seed_, crc_);
   out_.seekp(0);
   out_.write(reinterpret_cast<const char*>(header.data()), static_cast<std::streamsize>(header.size()));
-  out_.close();
-  if (!out_) fail(path_, "write failed");
+  out_.commit();
 }
 
 Dataset read_dataset(const std::string& path) {
+  const cli::InputFile file = cli::check_input_file(path, cli::kMaxDatasetFileBytes, "a dataset");
+  if (!file.regular) fail(path, "not a regular file");
+  const std::uint64_t size = file.size;
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, "cannot open file");
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size < kDatasetHeaderBytes) fail(path, "truncated: shorter than the 48-byte header");
+  if (size < kDatasetHeaderBytes) fail(path, "truncated: shorter than the 48-byte header");
   Header h{};
   in.read(reinterpret_cast<char*>(h.data()), static_cast<std::streamsize>(h.size()));
   if (std::memcmp(h.data(), kDatasetMagic, 8) != 0) fail(path, "not an erm dataset (bad magic)");

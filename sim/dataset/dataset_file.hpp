@@ -16,7 +16,8 @@
 //     pixels       12,288 bytes, HWC uint8 (hal::Image's layout)
 //     x_m, y_m, yaw_rad, speed_mps   f32 each: the rear-axle pose and speed at the frame
 // A reader refuses anything else: wrong magic, version or geometry, a size that is not the
-// header plus frame_count records, or a checksum mismatch.
+// header plus frame_count records, or a checksum mismatch; and, before reading, anything but a
+// regular file of at most cli::kMaxDatasetFileBytes (the whole file is held in memory).
 
 #include <cstdint>
 #include <fstream>
@@ -24,6 +25,7 @@
 #include <vector>
 
 #include "hal/types/image.hpp"
+#include "runtime/cli/atomic_output.hpp"
 
 namespace erm::sim {
 
@@ -36,8 +38,10 @@ struct FrameInfo {
   float x_m = 0.0f, y_m = 0.0f, yaw_rad = 0.0f, speed_mps = 0.0f;
 };
 
-// Streams records to `path`; close() writes the final header (count and checksums). Throws
-// cli::InputError naming the path on any I/O failure.
+// Streams records to a temporary file beside `path`; close() writes the final header (count and
+// checksums) and renames it into place (cli::AtomicOutput), so a failed or interrupted run
+// leaves the old file, if any, as it was. Throws cli::InputError naming the path on any I/O
+// failure.
 class DatasetWriter {
  public:
   DatasetWriter(const std::string& path, std::uint64_t seed);
@@ -47,7 +51,7 @@ class DatasetWriter {
 
  private:
   std::string path_;
-  std::ofstream out_;
+  cli::AtomicOutput out_;
   std::uint64_t seed_;
   std::uint64_t frames_ = 0;
   std::uint32_t crc_ = 0;

@@ -5,13 +5,22 @@
 //   ule           the paper's recipe: the rho = 0.995 quantile of a Burr III fit to nominal e_t
 //   ule_detector  the lowest ULe at which the detector did not fire on any nominal run (its
 //                 statistic's maximum there, + 5 %): a threshold for the detector, not for e_t
+// Every ULe must lie in detector.ule's range, [0, 12288] (e_t of a 64 x 64 x 3 frame is at most
+// 12,288), so a file cannot slip past the range the configuration enforces.
 
 #include <map>
 #include <string>
 
 namespace erm::sim {
 
-// Throws cli::InputError naming the file and field ("...: locations.A.ule: expected a number").
+inline constexpr double kMaxUle = 12288.0;
+
+// Throws cli::InputError naming the file and field ("...: locations.A.ule: expected a number",
+// "...: format: expected 'erm-thresholds/1', got ...").
 std::map<char, double> read_thresholds(const std::string& path, const std::string& key = "ule");
+
+// The ULe of one location; a file without it is an InputError naming the file, the location
+// and the key ("...: locations: no location 'B' (the scenario's)"), not std::map::at's.
+double read_threshold(const std::string& path, char location, const std::string& key = "ule");
 
 }  // namespace erm::sim

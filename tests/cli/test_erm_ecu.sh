@@ -76,4 +76,73 @@ check "unwritable telemetry file: one line naming it" one_line_naming "$err" "no
 err=$("$bin" --speed 25 2>&1 >/dev/null); status=$?
 check "bad speed: exit 2" test "$status" -eq 2
 
+# Outputs (issue 18): a write error is an error, and the path is tried before the run.
+if full_device "$work/full"; then
+  err=$("$bin" --scenario 1 --ticks 40 --telemetry "$work/full" 2>&1 >/dev/null); status=$?
+  check "telemetry on a full disk: exit 1" test "$status" -eq 1
+  check "telemetry on a full disk: one line naming it" one_line_naming "$err" "$work/full" "write failed" "No space left on device"
+  check "telemetry on a full disk: the device is still there" test -c "$work/full"
+else
+  echo "(not root: full-disk checks skipped)"
+fi
+# A bad output path fails before the model is even loaded: the error names the path, not the model.
+err=$("$bin" --scenario 1 --set model.path="$work/none.ermq" --transitions "$work/no/such/dir/tr.csv" 2>&1 >/dev/null); status=$?
+check "bad transitions path: refused before the run" one_line_naming "$err" "no/such/dir/tr.csv" "cannot write"
+err=$("$bin" --scenario 1 --ticks 2 --telemetry "$work/same.csv" --transitions "$work/./same.csv" 2>&1 >/dev/null); status=$?
+check "telemetry and transitions on one path: exit 2" test "$status" -eq 2
+check "telemetry and transitions on one path: one line" one_line_naming "$err" --transitions --telemetry same.csv
+check "telemetry and transitions on one path: nothing written" test ! -e "$work/same.csv"
+
+# Inputs: directories and endless files are refused by name, never read as empty or forever.
+mkdir -p "$work/adir"
+err=$("$bin" --config "$work/adir" 2>&1 >/dev/null); status=$?
+check "config is a directory: exit 1" test "$status" -eq 1
+check "config is a directory: one line naming it" one_line_naming "$err" "$work/adir" "is a directory"
+err=$( (ulimit -v 2000000; timeout 20 "$bin" --config /dev/zero) 2>&1 >/dev/null); status=$?
+check "config /dev/zero: refused at once" one_line_naming "$err" /dev/zero "not a regular file"
+err=$("$bin" --set model.path="$work/adir" 2>&1 >/dev/null)
+check "model is a directory: one line naming it" one_line_naming "$err" "$work/adir" "is a directory"
+err=$("$bin" --scenario "$work/adir" 2>&1 >/dev/null)
+check "scenario is a directory: one line naming it" one_line_naming "$err" "$work/adir" "is a directory"
+err=$("$bin" --thresholds "$work/adir" 2>&1 >/dev/null)
+check "thresholds is a directory: one line naming it" one_line_naming "$err" "$work/adir" "is a directory"
+err=$( (ulimit -v 2000000; timeout 20 "$bin" --scenario /dev/zero) 2>&1 >/dev/null)
+check "scenario /dev/zero: refused at once" one_line_naming "$err" /dev/zero "not a regular file"
+
+# The thresholds file: its format, detector.ule's range, and the scenario's location.
+printf '{"format": "erm-thresholds/1", "locations": {"B": {"ule": 40}}}\n' > "$work/only_b.json"
+err=$("$bin" --scenario 1 --thresholds "$work/only_b.json" 2>&1 >/dev/null); status=$?
+check "thresholds without the scenario's location: exit 1" test "$status" -eq 1
+check "thresholds without the scenario's location: one line naming file and location" \
+  one_line_naming "$err" only_b.json "no location 'A'"
+check "thresholds without the scenario's location: not map::at" lacks "$err" "map::at"
+printf '{"format": "erm-thresholds/1", "locations": {"A": {"ule": 20000}}}\n' > "$work/huge.json"
+err=$("$bin" --scenario 1 --thresholds "$work/huge.json" 2>&1 >/dev/null); status=$?
+check "ULe beyond detector.ule's range: refused naming the field" one_line_naming "$err" huge.json locations.A.ule "[0, 12288]"
+printf '{"locations": {"A": {"ule": 40}}}\n' > "$work/no_format.json"
+err=$("$bin" --scenario 1 --thresholds "$work/no_format.json" 2>&1 >/dev/null)
+check "thresholds without format: refused" one_line_naming "$err" no_format.json "missing field 'format'"
+
+# --set refuses a name given twice, as the file does.
+err=$("$bin" --set detector.window=15,detector.window=16 2>&1 >/dev/null); status=$?
+check "--set twice: exit 1" test "$status" -eq 1
+check "--set twice: one line" one_line_naming "$err" --set detector.window twice
+
+# A byte-order mark at the start of the file is skipped; inside a name it shows, escaped.
+printf '\xef\xbb\xbfdetector.window = 15\n' > "$work/bom.conf"
+table=$("$bin" --config "$work/bom.conf" --print-config 2>&1); status=$?
+check "config with a byte-order mark: read" test "$status" -eq 0
+check "config with a byte-order mark: its value applied" grep -qF "detector.window = 15" <<<"$table"
+printf 'detector.window = 15\n\xef\xbb\xbfdetector.horizon = 7\n' > "$work/bom2.conf"
+err=$("$bin" --config "$work/bom2.conf" 2>&1 >/dev/null)
+check "a byte-order mark inside a name is shown" one_line_naming "$err" "bom2.conf:2" '\u{feff}detector.horizon'
+
+# Values in errors: escaped (one line) and cut (not a megabyte).
+long=$(head -c 100000 /dev/zero | tr '\0' x)  # one argument may hold at most 128 KiB
+err=$("$bin" --set "response.responder=$long" 2>&1 >/dev/null)
+check "a long value is cut in the error" test "$(line_length "$err")" -lt 300
+check "a long value is cut with an ellipsis" one_line_naming "$err" response.responder "…"
+err=$("$bin" --set "response.responder=$(printf 'a\nb')" 2>&1 >/dev/null)
+check "a newline in a value keeps the error one line" one_line_naming "$err" response.responder 'a\nb'
+
 finish

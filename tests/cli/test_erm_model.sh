@@ -85,6 +85,35 @@ expect_one_line_error 1 "no column 'err'" -- "$bin" calibrate --errors "$work/no
 expect_one_line_error 2 'confirm: expected an integer in \[1, 7\]' -- "$bin" detect --errors "$work/flat.txt" --ule 35 --confirm 9
 expect_one_line_error 2 'missing --ule' -- "$bin" detect --errors "$work/flat.txt"
 expect_one_line_error 2 "unknown command" -- "$bin" fly
+# Bad input (issue 18): negative errors, directories, endless and huge files, long values.
+printf '30\n-2.5\n31\n' > "$work/negative.txt"
+expect_one_line_error 1 'negative\.txt:2: must be >= 0, got .-2\.5.' -- "$bin" calibrate --errors "$work/negative.txt" --dist lognorm
+expect_one_line_error 1 'negative\.txt:2: must be >= 0' -- "$bin" detect --errors "$work/negative.txt" --ule 35
+expect_one_line_error 2 "ule: must be in \[0, 12288\], got '-1'" -- "$bin" detect --errors "$work/flat.txt" --ule -1
+mkdir -p "$work/adir"
+expect_one_line_error 1 'adir: is a directory' -- "$bin" calibrate --errors "$work/adir"
+expect_one_line_error 1 '/dev/zero: not a regular file' -- bash -c "ulimit -v 2000000; timeout 20 '$bin' calibrate --errors /dev/zero"
+truncate -s 2147483649 "$work/huge.txt"  # sparse: 2 GiB + 1 byte of nothing
+expect_one_line_error 1 'huge\.txt: 2147483649 bytes, over the limit' -- bash -c "ulimit -v 2000000; timeout 20 '$bin' calibrate --errors '$work/huge.txt'"
+{ echo 30; head -c 50000 /dev/zero | tr '\0' x; echo; } > "$work/long_value.txt"
+out=$("$bin" calibrate --errors "$work/long_value.txt" 2>&1 >/dev/null)
+if [ "${#out}" -gt 300 ] || ! grep -q "long_value.txt:2: not a number: 'xxx.*…'" <<<"$out"; then
+  echo "FAIL: a long value is echoed whole (${#out} characters)"; failures=$((failures + 1))
+else passes=$((passes + 1)); fi
+{ echo 30; head -c 1000000 /dev/zero | tr '\0' x; echo; } > "$work/long_line.txt"
+expect_one_line_error 1 'long_line\.txt:2: line longer than 65536 bytes' -- "$bin" calibrate --errors "$work/long_line.txt"
+printf '\xef\xbb\xbf30\n31\n32\n33\n' > "$work/bom.txt"
+expect 0 '"n": 4' -- "$bin" calibrate --errors "$work/bom.txt" --dist lognorm --json
+
+# A million values fit in seconds (it took minutes: every one of ~2,600 evaluations of the search
+# read the whole sample), with a progress bar on stderr.
+"$bin" sample --dist burr3 --params "$paper" --n 1000000 --seed 5 --out "$work/million.txt"
+start=$(date +%s)
+fitted=$(timeout 60 "$bin" calibrate --errors "$work/million.txt" --dist burr3 --json 2>"$work/calibrate.log" | sed -n 's/.*"ule": \([0-9.]*\).*/\1/p')
+took=$(( $(date +%s) - start ))
+awk -v u="$fitted" 'BEGIN { exit !(u > 35.4 && u < 35.9) }' || { echo "FAIL: 10^6 values: ule '$fitted' after $took s"; failures=$((failures + 1)); }
+grep -q 'calibrate burr3 n=1000000 \[####################\] 100%' "$work/calibrate.log" || { echo "FAIL: no progress bar"; failures=$((failures + 1)); }
+
 expect 0 'usage: erm-model calibrate' -- "$bin" calibrate --help
 expect 0 'commands:' -- "$bin" --help
 

@@ -82,7 +82,7 @@ out=$("$model_bin" infer --model "$work/m.ermq" --image "$work/frame.png" --json
 check "int8 infer JSON" grep -qE '"precision": "int8"' <<<"$out"
 mkdir -p "$work/one"
 cp "$scenarios/scenario_1.json" "$work/one/"
-printf '{"locations": {"A": {"ule": 300}}}\n' >"$work/thresholds.json"
+printf '{"format": "erm-thresholds/1", "locations": {"A": {"ule": 300}}}\n' >"$work/thresholds.json"
 "$sim_bin" error-profile --model "$work/m.safetensors" --int8 "$work/m.ermq" --scenarios "$work/one" --runs 1 \
   --thresholds "$work/thresholds.json" --out-dir "$work/profile" 2>/dev/null
 check "profile figures" test -s "$work/profile/error_vs_distance.png" -a -s "$work/profile/reconstructions.png"
@@ -95,7 +95,7 @@ check "profile.json has the turned view's error" grep -qE '"yaw_offset_deg": -10
   <<<"$(tr -d '\n ' <"$work/profile_yawed/profile.json" | sed 's/,/, /g; s/:/: /g')"
 expect_error 2 'yaw-offset: must be in \[-90, 0\) or \(0, 90\] degrees, got 0' -- "$sim_bin" error-profile \
   --model "$work/m.safetensors" --scenarios "$work/one" --yaw-offset 0 --out-dir "$work/x"
-printf '{"locations": {"A": {"ule": "high"}}}\n' >"$work/bad_thresholds.json"
+printf '{"format": "erm-thresholds/1", "locations": {"A": {"ule": "high"}}}\n' >"$work/bad_thresholds.json"
 expect_error 1 'bad_thresholds\.json.*locations\.A\.ule' -- "$sim_bin" error-profile --model "$work/m.safetensors" \
   --scenarios "$work/one" --thresholds "$work/bad_thresholds.json" --out-dir "$work/profile"
 expect_error 2 'percentile: must be in \(0\.9, 1\], got 0\.5' -- "$model_bin" quantize --model "$work/m.safetensors" \
@@ -165,5 +165,58 @@ cp "$work/ds.bin" "$work/flipped.bin"
 printf '\x55' | dd of="$work/flipped.bin" bs=1 seek=5000 conv=notrunc 2>/dev/null
 expect_error 1 'flipped\.bin: .*(CRC|checksum)' -- "$model_bin" train --dataset "$work/flipped.bin" --out "$work/x.safetensors"
 check "no model left by failed runs" test ! -e "$work/x.safetensors"
+
+# Bad input and faults (issue 18).
+# A float model with one NaN weight is refused at load, naming the file and the tensor.
+python3 - "$work/m.safetensors" "$work/nan.safetensors" <<'PY'
+import json, struct, sys
+data = bytearray(open(sys.argv[1], "rb").read())
+n = struct.unpack("<Q", data[:8])[0]
+begin = json.loads(data[8:8 + n])["encoder.conv1.weight"]["data_offsets"][0]
+data[8 + n + begin + 4 * 3:8 + n + begin + 4 * 4] = struct.pack("<f", float("nan"))
+open(sys.argv[2], "wb").write(data)
+PY
+expect_error 1 "nan\.safetensors: tensor 'encoder\.conv1\.weight': element 3 is NaN" -- "$model_bin" infer \
+  --model "$work/nan.safetensors" --image "$work/frame.png"
+# A PNG of a few dozen bytes whose header claims 16384 x 16384 pixels (805 MB of RGB) is refused on
+# its header: within 600 MB of address space, where decoding it could not even start.
+python3 - "$work/huge.png" <<'PY'
+import struct, sys, zlib
+def chunk(kind, body):
+    return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
+png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 16384, 16384, 1, 0, 0, 0, 0))
+png += chunk(b"IDAT", zlib.compress(b"")) + chunk(b"IEND", b"")
+open(sys.argv[1], "wb").write(png)
+PY
+expect_error 1 'huge\.png: 16384x16384 pixels; the VAE reads 64x64' -- bash -c \
+  "ulimit -v 600000; '$model_bin' infer --model '$work/m.safetensors' --image '$work/huge.png'"
+mkdir -p "$work/adir"
+expect_error 1 'adir: is a directory' -- "$model_bin" infer --model "$work/adir" --image "$work/frame.png"
+expect_error 1 'adir: is a directory' -- "$model_bin" infer --model "$work/m.safetensors" --image "$work/adir"
+# Outputs on a full disk: an error, and the device node given as the output is still there.
+if full_device "$work/full"; then
+  expect_error 1 "full: write failed: No space left on device" -- "$model_bin" infer --model "$work/m.safetensors" \
+    --image "$work/frame.png" --out "$work/full"
+  check "a failed PNG write leaves the device node" test -c "$work/full"
+  err=$("$sim_bin" experiment --suite "$work/one" --reps 1 --responders none --model "$work/m.ermq" \
+    --thresholds "$work/thresholds.json" --json "$work/full" 2>&1 >/dev/null); status=$?
+  check "a failed report write: exit 1" test "$status" -eq 1
+  check "a failed report write: the last line names it" one_line_naming "$(tail -n 1 <<<"$err")" "$work/full" "write failed"
+  check "a failed report write leaves the device node" test -c "$work/full"
+fi
+# Output paths are tried before the campaign: the error names the path, not the missing model the
+# campaign would have met first.
+for option in json markdown figure objective-map; do
+  expect_error 1 "no/such/dir/out: cannot write" -- "$sim_bin" experiment --suite "$work/one" --reps 1 \
+    --responders hold:0:0 --model "$work/missing.ermq" --thresholds "$work/thresholds.json" --$option "$work/no/such/dir/out"
+done
+: >"$work/plain_file"
+expect_error 1 "plain_file/plots: cannot write" -- "$sim_bin" experiment --suite "$work/one" --reps 1 \
+  --responders none --model "$work/missing.ermq" --thresholds "$work/thresholds.json" --plots "$work/plain_file/plots"
+expect_error 1 "plain_file/profile: cannot write" -- "$sim_bin" error-profile --model "$work/m.safetensors" \
+  --scenarios "$work/one" --runs 1 --out-dir "$work/plain_file/profile"
+printf '{"locations": {"A": {"ule": 300}}}\n' >"$work/no_format.json"
+expect_error 1 "no_format\.json: missing field 'format'" -- "$sim_bin" experiment --suite "$work/one" --reps 1 \
+  --responders none --model "$work/m.ermq" --thresholds "$work/no_format.json"
 
 finish

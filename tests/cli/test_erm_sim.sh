@@ -67,4 +67,59 @@ done
 check "a robustness scenario loads and renders" "$bin" render --scenario "$scenarios/robustness/scenario_9.json" --out "$work/drawn9.png"
 check "help" "$bin" --help
 
+# Bad input and faults (issue 18).
+# The contact sheet's labels stay within their tiles, however long the obstacle's type: the gap
+# between the first two tiles stays background through the label band.
+mkdir -p "$work/long"
+python3 - "$scenarios/scenario_1.json" "$work/long/scenario_1.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["obstacle"]["type"] = "an_extremely_long_obstacle_type_for_one_tile"
+json.dump(s, open(sys.argv[2], "w"))
+PY
+cp "$scenarios/scenario_2.json" "$work/long/"
+"$bin" contact-sheet --scenarios "$work/long" --scale 2 --out "$work/long_sheet.png" >/dev/null 2>&1
+check "contact sheet: a long label stays within its tile" python3 - "$work/long_sheet.png" <<'PY'
+import struct, sys, zlib
+data = open(sys.argv[1], "rb").read()
+pos, idat = 8, b""
+while pos < len(data):
+    n, kind = struct.unpack(">I", data[pos:pos + 4])[0], data[pos + 4:pos + 8]
+    body = data[pos + 8:pos + 8 + n]
+    pos += 12 + n
+    if kind == b"IHDR": w, h = struct.unpack(">II", body[:8])
+    if kind == b"IDAT": idat += body
+raw, stride, rows, prev, i = zlib.decompress(idat), 3 * w, [], bytearray(3 * w), 0
+for y in range(h):  # undo the PNG row filters
+    f, line = raw[i], bytearray(raw[i + 1:i + 1 + stride])
+    i += 1 + stride
+    for x in range(stride):
+        a, b, c = (line[x - 3] if x >= 3 else 0), prev[x], (prev[x - 3] if x >= 3 else 0)
+        p = a + b - c
+        pr = a if abs(p - a) <= abs(p - b) and abs(p - a) <= abs(p - c) else (b if abs(p - b) <= abs(p - c) else c)
+        line[x] = (line[x] + [0, a, b, (a + b) // 2, pr][f]) & 255
+    rows.append(line)
+    prev = line
+tile, margin, label = 64 * 2, 8, 24  # contact_sheet_command.cpp's layout at --scale 2
+gap = range(margin + tile, 2 * margin + tile)
+bad = [(x, y) for y in range(margin, margin + label) for x in gap if tuple(rows[y][3 * x:3 * x + 3]) != (32, 32, 32)]
+sys.exit(1 if bad else 0)
+PY
+if full_device "$work/full"; then
+  err=$("$bin" render --scenario "$scenarios/scenario_1.json" --out "$work/full" 2>&1 >/dev/null); status=$?
+  check "PNG on a full disk: exit 1" test "$status" -eq 1
+  check "PNG on a full disk: one line naming it" one_line_naming "$err" "$work/full" "write failed"
+  check "PNG on a full disk: the device node is not removed" test -c "$work/full"
+fi
+err=$("$bin" render --scenario "$scenarios/scenario_1.json" --out "$work/no/such/dir/x.png" 2>&1 >/dev/null)
+check "PNG into a missing directory: one line naming it" one_line_naming "$err" "no/such/dir/x.png" "cannot write"
+mkdir -p "$work/adir"
+err=$("$bin" scenario --file "$work/adir" 2>&1 >/dev/null); status=$?
+check "scenario is a directory: exit 1, named" one_line_naming "$err" "$work/adir" "is a directory"
+err=$( (ulimit -v 2000000; timeout 20 "$bin" scenario --file /dev/zero) 2>&1 >/dev/null)
+check "scenario /dev/zero: refused at once" one_line_naming "$err" /dev/zero "not a regular file"
+truncate -s 20000000 "$work/huge.json"
+err=$("$bin" scenario --file "$work/huge.json" 2>&1 >/dev/null)
+check "scenario over the size cap: refused by name" one_line_naming "$err" huge.json "over the limit"
+
 finish

@@ -532,3 +532,34 @@ TEST_CASE("bad input is an error with a message, never NaN", "[calibration]") {
   }
   CHECK_FALSE(quantile(Distribution::empirical, Params{}, 0.5).ok());
 }
+
+TEST_CASE("a large sample is fitted on levels and lands where a search of the whole would", "[calibration]") {
+  // n = 100,000: searched on 16,384 order statistics, refined on 65,536, then on the whole. An
+  // independent local search on the whole sample, started at the fit, gains at most 0.01 nats
+  // (a refinement stopped on the coarse objective's tolerance left ~0.075 here); the fit also
+  // beats the truth and its ULe is within its sampling error of the truth's.
+  constexpr std::size_t n = 100'000;
+  const Case c = kCases[0];
+  const std::vector<double> sample = draw(c.distribution, c.params, n, 11);
+  std::vector<double> reported;
+  const Result<Fit> fitted = fit(c.distribution, sample, [&](double done) { reported.push_back(done); });
+  REQUIRE(fitted.ok());
+  CHECK(*fitted->loglik >= log_likelihood(c.distribution, c.params, sample));
+  const double ule = ppf(c.distribution, c.params, 0.995);
+  const double standard_error = std::sqrt(0.995 * 0.005 / n) / std::exp(logpdf(c.distribution, c.params, ule));
+  CHECK(*quantile(*fitted, 0.995) == Approx(ule).margin(3.0 * standard_error));
+
+  const auto negative_loglik = [&](const std::vector<double>& v) {
+    const Params p = burr(v[0], v[1], v[2], v[3]);
+    return validate(c.distribution, p).empty() ? -log_likelihood(c.distribution, p, sample) : kInf;
+  };
+  const Params& f = fitted->params;
+  const std::vector<double> audited = nelder_mead(negative_loglik, {f.c, f.d, f.loc, f.scale}, 300);
+  CHECK(-negative_loglik(audited) <= *fitted->loglik + 0.01);
+
+  // Progress: reported, never backwards, within [0, 1].
+  REQUIRE(reported.size() > 100);
+  CHECK(std::is_sorted(reported.begin(), reported.end()));
+  CHECK(reported.front() >= 0.0);
+  CHECK(reported.back() <= 1.0);
+}

@@ -111,6 +111,6 @@ TEST_CASE("read_numbers reads lines or a CSV column and names the bad line") {
   REQUIRE(read_numbers(path, "error") == std::vector<double>{30.5, 31.0});
   REQUIRE_THROWS_WITH(read_numbers(path), path + ":2: not a number: 'tick,error'");
   REQUIRE_THROWS_WITH(read_numbers(path, "e"), path + ":2: no column 'e' in the header");
-  REQUIRE_THROWS_WITH(read_numbers("no_such_file.txt"), "no_such_file.txt: cannot open file");
+  REQUIRE_THROWS_WITH(read_numbers("no_such_file.txt"), "no_such_file.txt: cannot open file: No such file or directory");
   std::remove(path.c_str());
 }

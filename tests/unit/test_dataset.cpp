@@ -76,5 +76,26 @@ TEST_CASE("dataset: damaged files are refused with the reason") {
   std::filesystem::resize_file(path, 20);
   REQUIRE_THROWS_WITH(read_dataset(path), path + ": truncated: shorter than the 48-byte header");
   std::remove(path.c_str());
-  REQUIRE_THROWS_WITH(read_dataset(path), path + ": cannot open file");
+  REQUIRE_THROWS_WITH(read_dataset(path), path + ": cannot open file: No such file or directory");
+}
+
+TEST_CASE("dataset: a directory or a device is refused by name, not as a short file") {
+  const auto dir = std::filesystem::temp_directory_path().string();
+  REQUIRE_THROWS_WITH(read_dataset(dir), dir + ": is a directory, not a file");
+  REQUIRE_THROWS_WITH(read_dataset("/dev/zero"), "/dev/zero: not a regular file");
+}
+
+TEST_CASE("dataset: a writer that does not get to close() leaves the old file as it was") {
+  // An interrupted erm-sim dataset (an exception, a write error) must not leave half a file in
+  // place of a good one.
+  const auto path = temp_path("kept.bin");
+  write_sample(path);
+  const auto before = std::filesystem::file_size(path);
+  {
+    DatasetWriter w(path, 7);
+    w.add(erm::hal::Image{}, {});
+  }  // destroyed without close()
+  REQUIRE(std::filesystem::file_size(path) == before);
+  REQUIRE(read_dataset(path).seed == 42);
+  std::remove(path.c_str());
 }

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "runtime/cli/input_file.hpp"
 #include "runtime/cli/json_value.hpp"
 #include "runtime/cli/json_writer.hpp"
 
@@ -209,7 +210,36 @@ TEST_CASE("read_json_file names the file") {
   }
   CHECK(read_json_file(path) == parse("{\"a\": [1]}"));
   std::remove(path.c_str());
-  CHECK(error_of([&] { read_json_file(path); }) == path + ": cannot open file");
+  CHECK(error_of([&] { read_json_file(path); }) == path + ": cannot open file: No such file or directory");
+}
+
+TEST_CASE("read_json_file refuses a directory, a device and a file over the cap") {
+  // A directory opens as an ifstream and reads as nothing; /dev/zero reads without end.
+  CHECK(error_of([&] { read_json_file("/tmp"); }) == "/tmp: is a directory, not a file");
+  CHECK(error_of([&] { read_json_file("/dev/zero"); }) == "/dev/zero: not a regular file");
+  const std::string path = "erm_test_json_value_big.json";
+  {
+    std::ofstream out(path);
+    out << "[";
+    out.seekp(static_cast<std::streamoff>(kMaxJsonFileBytes));  // sparse: no time, no space
+    out << "]";
+  }
+  CHECK(error_of([&] { read_json_file(path); }) ==
+        path + ": " + std::to_string(kMaxJsonFileBytes + 1) + " bytes, over the limit of " +
+            std::to_string(kMaxJsonFileBytes) + " for a JSON file");
+  std::remove(path.c_str());
+}
+
+TEST_CASE("a byte-order mark inside a document shows in the message, not as nothing") {
+  // At the start it is skipped; inside a key it would make "unknown field 'name'" look valid.
+  const JsonValue doc = parse("\xEF\xBB\xBF{\"\xEF\xBB\xBFname\": 1}");
+  CHECK(error_of([&] { JsonField(doc, "t.json").allow_only({"name"}); }) == "t.json: unknown field '\\u{feff}name'");
+  CHECK(error_of([&] { JsonField(doc, "t.json").at("\xEF\xBB\xBFname").as_string(); }) ==
+        "t.json: \\u{feff}name: expected a string, got a number");
+  const std::string long_key(500, 'k');
+  const JsonValue wide = parse("{\"" + long_key + "\": 1}");
+  CHECK(error_of([&] { JsonField(wide, "t.json").allow_only({"name"}); }) ==
+        "t.json: unknown field '" + std::string(80, 'k') + "…'");
 }
 
 TEST_CASE("JsonField reads typed values and names the file and field in errors") {

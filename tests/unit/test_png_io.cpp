@@ -1,7 +1,10 @@
 #include <catch2/catch.hpp>
 
 #include <png.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <cstdio>
 #include <fstream>
@@ -226,4 +229,79 @@ TEST_CASE("draw_text draws inside its box only") {
   CHECK(count_not(space, white) == 0);
   CHECK(text_width("", 1) == 0);
   CHECK(text_width("ab", 3) == 33);
+}
+
+namespace {
+
+void put_u32(std::string& out, std::uint32_t v) {
+  for (int shift = 24; shift >= 0; shift -= 8) out += static_cast<char>((v >> shift) & 0xFF);
+}
+
+void put_chunk(std::string& out, const char* type, const std::string& data) {
+  put_u32(out, static_cast<std::uint32_t>(data.size()));
+  const std::string body = std::string(type, 4) + data;
+  out += body;
+  put_u32(out, static_cast<std::uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()))));
+}
+
+// A PNG of a few dozen bytes whose header claims width x height (grey, 1 bit); its IDAT holds
+// almost nothing, so only a reader that trusts the header before decoding pays for the size.
+std::string claimed_png(std::uint32_t width, std::uint32_t height) {
+  std::string png = "\x89PNG\r\n\x1a\n";
+  std::string ihdr;
+  put_u32(ihdr, width);
+  put_u32(ihdr, height);
+  ihdr += std::string("\x01\x00\x00\x00\x00", 5);  // bit depth 1, grey, deflate, no filter, no interlace
+  put_chunk(png, "IHDR", ihdr);
+  put_chunk(png, "IDAT", std::string("\x78\x9c\x03\x00\x00\x00\x00\x01", 8));  // an empty zlib stream
+  put_chunk(png, "IEND", "");
+  return png;
+}
+
+}  // namespace
+
+TEST_CASE("read_png refuses an image by its header, before decoding or allocating it") {
+  // 16384 x 16384 would be 805 MB of RGB; the file is 70 bytes.
+  const TempFile huge("huge.png");
+  std::ofstream(huge.path, std::ios::binary) << claimed_png(16384, 16384);
+  CHECK(error_of_read(huge.path) == huge.path + ": 16384x16384 pixels, over the limit of 16777216");
+  // The camera's size: anything but 64 x 64 is refused on the header.
+  const TempFile big("big.png");
+  std::ofstream(big.path, std::ios::binary) << claimed_png(128, 128);
+  std::string problem;
+  try {
+    read_png(big.path, [](int w, int h) { return w == 64 && h == 64 ? std::string() : "not 64x64"; });
+  } catch (const InputError& e) {
+    problem = e.what();
+  }
+  CHECK(problem == big.path + ": not 64x64");
+  CHECK(error_of_read("/tmp") == "/tmp: is a directory, not a file");
+}
+
+TEST_CASE("write_png never removes what was at the path when the write fails") {
+  // libpng's png_image_write_to_file unlinks its output on failure; as root that removed a
+  // device node given as --out. A full disk is simulated with a private copy of /dev/full.
+  const TempFile full("full");
+  if (::mknod(full.path.c_str(), S_IFCHR | 0600, makedev(1, 7)) != 0) {
+    WARN("cannot mknod a copy of /dev/full here (not root?): skipped");
+    return;
+  }
+  std::string problem;
+  try {
+    write_png(full.path, pattern(64, 64));
+  } catch (const InputError& e) {
+    problem = e.what();
+  }
+  CHECK(problem.rfind(full.path + ": ", 0) == 0);
+  struct stat st {};
+  REQUIRE(::stat(full.path.c_str(), &st) == 0);
+  CHECK(S_ISCHR(st.st_mode));
+}
+
+TEST_CASE("fit_text cuts a label to a width with '..'") {
+  CHECK(fit_text("3 garbage container B", 1000, 2) == "3 garbage container B");
+  const std::string cut = fit_text("3 an obstacle type far too long for one tile B", 64, 1);
+  CHECK(text_width(cut, 1) <= 64);
+  CHECK(cut == "3 an obs..");  // ten characters: 6 x 10 - 1 = 59 pixels
+  CHECK(fit_text("abc", 5, 1) == "");
 }

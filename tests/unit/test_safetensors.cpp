@@ -175,7 +175,10 @@ TEST_CASE("safetensors: the writer's file is byte for byte the hand-built one") 
   REQUIRE(w.ok());
   REQUIRE(w.value() == hand_built().size());
   REQUIRE(read_file(path) == hand_built());
-  REQUIRE_FALSE(std::filesystem::exists(path + ".partial"));
+  // No temporary left beside it (cli::AtomicOutput names them .NAME.tmp.PID.N).
+  const std::string temp_prefix = "." + std::filesystem::path(path).filename().string() + ".tmp.";
+  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path()))
+    REQUIRE(entry.path().filename().string().rfind(temp_prefix, 0) != 0);
   // Input order does not matter.
   const std::vector<TensorView> reversed(views.rbegin(), views.rend());
   REQUIRE(serialize_safetensors(reversed, {{"format", "pt"}}).value() == hand_built());
@@ -269,7 +272,8 @@ TEST_CASE("safetensors: every truncation of a file is refused, never a crash") {
   std::filesystem::remove(path);
   REQUIRE_THAT(read_safetensors(path).error(), Catch::StartsWith(path + ": cannot open file: "));
   const auto dir = std::filesystem::temp_directory_path().string();
-  REQUIRE_THAT(read_safetensors(dir).error(), Catch::StartsWith(dir + ": cannot open file: "));
+  REQUIRE_THAT(read_safetensors(dir).error(), Catch::Equals(dir + ": is a directory, not a file"));
+  REQUIRE_THAT(read_safetensors("/dev/zero").error(), Catch::Equals("/dev/zero: not a regular file"));
 }
 
 TEST_CASE("safetensors: extra bytes after the data are refused") {
@@ -500,6 +504,6 @@ TEST_CASE("safetensors: the writer refuses what it cannot write faithfully") {
   const auto r = write_safetensors(dir + "/m.safetensors", short_data);
   REQUIRE_THAT(r.error(), Equals(dir + "/m.safetensors: cannot write: tensor 'w': has 4 bytes, but F32 [2, 1] needs 8"));
   const std::vector<TensorView> good{{"w", Dtype::f32, {1}, four}};
-  REQUIRE_THAT(write_safetensors(dir + "/m.safetensors", good).error(), Catch::Contains("cannot create"));
+  REQUIRE_THAT(write_safetensors(dir + "/m.safetensors", good).error(), Equals(dir + "/m.safetensors: cannot write: No such file or directory"));
   REQUIRE_FALSE(std::filesystem::exists(dir));
 }

@@ -4,9 +4,11 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <string>
 
 #include "algorithms/vae/parameters.hpp"
@@ -148,4 +150,32 @@ TEST_CASE("a truncated model file is refused, never half-loaded", "[vae][model_i
     CHECK_FALSE(result.ok());
     CHECK_THAT(result.error(), Catch::Contains("cut.safetensors"));
   }
+}
+
+TEST_CASE("a model with a NaN or Inf weight is refused at load, naming the file and tensor", "[vae][model_io]") {
+  // Such a model computes NaN, or something silently wrong where a ReLU swallows the NaN (a NaN
+  // in encoder.conv1 gave a finite e_t); the firmware would run it.
+  const vae::TensorInfo& t = vae::kTensors[2];  // encoder.conv2.weight
+  for (const float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    auto p = parameters();
+    p[t.offset + 5] = bad;
+    const std::string path = temp_path("nan.safetensors");
+    REQUIRE(model_io::write_vae(path, p, {}).ok());
+    const auto loaded = model_io::read_vae(path);
+    REQUIRE_FALSE(loaded.ok());
+    CHECK(loaded.error() == path + ": tensor 'encoder.conv2.weight': element 5 is " + (std::isnan(bad) ? "NaN" : "+Inf") +
+                                " (a model with non-finite weights is refused)");
+    std::remove(path.c_str());
+  }
+  // A checkpoint's Adam state too: resuming from it would spread the NaN into every weight.
+  model_io::VaeCheckpoint ckpt;
+  ckpt.model.parameters = parameters();
+  ckpt.first_moment.assign(vae::kParameterCount, 0.0f);
+  ckpt.second_moment.assign(vae::kParameterCount, 0.0f);
+  ckpt.second_moment[17] = -std::numeric_limits<float>::infinity();
+  const std::string path = temp_path("nan.ckpt.safetensors");
+  REQUIRE(model_io::write_vae_checkpoint(path, ckpt).ok());
+  CHECK_THAT(model_io::read_vae_checkpoint(path).error(),
+             Catch::Equals(path + ": tensor 'optimizer.adam.second_moment': element 17 is -Inf (a model with non-finite weights is refused)"));
+  std::remove(path.c_str());
 }

@@ -11,9 +11,11 @@
 
 #include <algorithm>
 #include <csignal>
-#include <fstream>
+#include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <set>
 #include <vector>
 
 #include "algorithms/bo/responder_factory.hpp"
@@ -23,7 +25,10 @@
 #include "drivers/clock/simulated_clock.hpp"
 #include "drivers/rt/rt_setup.hpp"
 #include "runtime/cli/args.hpp"
+#include "runtime/cli/atomic_output.hpp"
+#include "runtime/cli/input_file.hpp"
 #include "runtime/cli/json_writer.hpp"
+#include "runtime/cli/message_text.hpp"
 #include "runtime/cli/number_file.hpp"
 #include "runtime/cli/summary_stats.hpp"
 #include "runtime/cli/tool_main.hpp"
@@ -79,6 +84,44 @@ class InProcessVehicle final : public executive::PeriodicTask {
   std::vector<executive::TickOutput> telemetry_;
 };
 
+// The configuration from the file and --set. The file is read here, not by
+// ecu::apply_config_file, so that a directory or an endless file (/dev/zero) is refused by name
+// and a byte-order mark some editors write is skipped (else the first name reads
+// "\u{feff}detector.ule"). --set refuses a name given twice, as the file does.
+void apply_sources(ecu::EcuConfig& config, const cli::Args& args) {
+  if (args.given("config")) {
+    const std::string path = args.get("config");
+    const std::string text = cli::read_file_text(path, cli::kMaxConfigFileBytes, "a configuration file");
+    ecu::apply_config_text(config, cli::without_bom(text), path);
+  }
+  if (!args.given("set")) return;
+  std::set<std::string> seen;
+  for (const auto& item : cli::split_list(args.get("set"))) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) throw cli::UsageError("--set: expected NAME=VALUE, got " + cli::quote(item));
+    const std::string name = item.substr(0, eq);
+    if (!seen.insert(name).second) throw ecu::ConfigError("--set: " + cli::echo(name) + ": given twice");
+    ecu::set_parameter(config, name, item.substr(eq + 1), "--set");
+  }
+}
+
+// The output files, opened before the run so that a bad path fails in a moment, not after it;
+// written and committed (renamed into place) at the end.
+struct Outputs {
+  std::optional<cli::AtomicOutput> telemetry, transitions;
+};
+
+void open_outputs(Outputs& outputs, const cli::Args& args) {
+  if (args.given("telemetry") && args.given("transitions")) {
+    std::error_code ec;
+    const auto a = std::filesystem::weakly_canonical(args.get("telemetry"), ec);
+    const auto b = std::filesystem::weakly_canonical(args.get("transitions"), ec);
+    if (a == b) throw cli::UsageError("--transitions: the same file as --telemetry (" + cli::quote(args.get("transitions")) + ")");
+  }
+  if (args.given("telemetry")) outputs.telemetry.emplace(args.get("telemetry"));
+  if (args.given("transitions")) outputs.transitions.emplace(args.get("transitions"));
+}
+
 void report_rt_setup(const ecu::EcuConfig& config) {
   drivers::RtSetupConfig rt;
   rt.lock_memory = config.lock_memory;
@@ -115,25 +158,21 @@ int run(int argc, char** argv) {
   if (!args.parse(argc, argv)) return 0;
 
   ecu::EcuConfig config;
-  if (args.given("config")) ecu::apply_config_file(config, args.get("config"));
-  if (args.given("set"))
-    for (const auto& item : cli::split_list(args.get("set"))) {
-      const auto eq = item.find('=');
-      if (eq == std::string::npos) throw cli::UsageError("--set: expected NAME=VALUE, got '" + item + "'");
-      ecu::set_parameter(config, item.substr(0, eq), item.substr(eq + 1), "--set");
-    }
+  apply_sources(config, args);
   const double speed_kmh = args.get_double("speed");
-  if (speed_kmh != 20.0 && speed_kmh != 30.0) throw cli::UsageError("--speed: must be 20 or 30, got " + args.get("speed"));
+  if (speed_kmh != 20.0 && speed_kmh != 30.0) throw cli::UsageError("--speed: must be 20 or 30, got " + cli::quote(args.get("speed")));
   const sim::Scenario scenario = sim::load_scenario(scenario_path(args.get("scenario")));
   const bool manual = speed_kmh == 30.0;
   if (manual && !(config.supervisor.detector.ule > 0.0)) config.supervisor.detector.ule = 1e12;  // the detector never fires
   if (!(config.supervisor.detector.ule > 0.0))
-    config.supervisor.detector.ule = sim::read_thresholds(args.get("thresholds")).at(scenario.location);
+    config.supervisor.detector.ule = sim::read_threshold(args.get("thresholds"), scenario.location);
   if (args.given("print-config")) {
     std::cout << ecu::describe_parameters(config);
     return 0;
   }
   ecu::validate(config);
+  Outputs outputs;
+  open_outputs(outputs, args);
   report_rt_setup(config);
 
   // Start-up: everything allocated here, nothing per tick.
@@ -176,23 +215,23 @@ int run(int argc, char** argv) {
   std::size_t responses = 0;
   for (const auto& r : task.telemetry()) responses += r.response_step == 1 ? 1 : 0;
 
-  if (args.given("telemetry")) {
-    auto out = cli::open_output(args.get("telemetry"));
-    if (ends_with(args.get("telemetry"), ".json")) {
-      cli::JsonWriter json(out);
+  if (auto& out = outputs.telemetry) {
+    if (ends_with(out->path(), ".json")) {
+      cli::JsonWriter json(*out);
       executive::write_telemetry_json(json, task.telemetry());
     } else {
-      executive::write_telemetry_csv(out, task.telemetry());
+      executive::write_telemetry_csv(*out, task.telemetry());
     }
+    out->commit();
   }
-  if (args.given("transitions")) {
-    auto out = cli::open_output(args.get("transitions"));
-    if (ends_with(args.get("transitions"), ".json")) {
-      cli::JsonWriter json(out);
+  if (auto& out = outputs.transitions) {
+    if (ends_with(out->path(), ".json")) {
+      cli::JsonWriter json(*out);
       executive::write_transitions_json(json, node->supervisor().transitions());
     } else {
-      executive::write_transitions_csv(out, node->supervisor().transitions());
+      executive::write_transitions_csv(*out, node->supervisor().transitions());
     }
+    out->commit();
   }
 
   const std::string end = outcome.end == sim::EndReason::running ? "running" : sim::to_string(outcome.end);

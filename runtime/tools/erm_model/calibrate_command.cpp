@@ -3,13 +3,16 @@
 
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <stdexcept>
 
 #include "algorithms/calibration/mle_fit.hpp"
 #include "algorithms/calibration/threshold.hpp"
 #include "runtime/cli/args.hpp"
 #include "runtime/cli/json_writer.hpp"
+#include "runtime/cli/message_text.hpp"
 #include "runtime/cli/number_file.hpp"
+#include "runtime/cli/progress_bar.hpp"
 #include "runtime/tools/erm_model/commands.hpp"
 #include "runtime/tools/erm_model/parameter_list.hpp"
 
@@ -17,6 +20,8 @@ namespace erm::tools {
 namespace {
 
 using calibration::Distribution;
+
+constexpr std::size_t kProgressBarFrom = 100'000;  // values; smaller fits end within a second or two
 
 template <class T>
 const T& checked(const calibration::Result<T>& result, const std::string& context) {
@@ -71,12 +76,13 @@ int calibrate_command(int argc, const char* const* argv) {
   const bool automatic = dist_name == "auto";
   const auto dist = calibration::parse_distribution(dist_name);
   if (!automatic && !dist) {
-    throw cli::UsageError("--dist: expected burr3, burr12, lognorm, empirical or auto, got '" + dist_name + "'");
+    throw cli::UsageError("--dist: expected burr3, burr12, lognorm, empirical or auto, got " + cli::quote(dist_name));
   }
 
   std::vector<double> errors;
   const std::string source = args.given("errors") ? args.get("errors") : "";
-  if (!source.empty()) errors = cli::read_numbers(source, args.given("column") ? args.get("column") : "");
+  // e_t is a sum of squares: a negative value is a broken log, refused by line.
+  if (!source.empty()) errors = cli::read_numbers(source, args.given("column") ? args.get("column") : "", 0.0);
 
   calibration::Fit fit;
   if (args.given("params")) {
@@ -92,7 +98,15 @@ int calibrate_command(int argc, const char* const* argv) {
     }
   } else {
     if (source.empty()) throw cli::UsageError("give --errors FILE to fit, or --dist and --params to evaluate");
-    fit = checked(automatic ? calibration::fit_auto(errors) : calibration::fit(*dist, errors), source + ": ");
+    // Fits of large samples take seconds: a progress bar on stderr (in per mille of the work).
+    std::optional<cli::ProgressBar> bar;
+    if (errors.size() >= kProgressBarFrom) bar.emplace("calibrate " + dist_name + " n=" + std::to_string(errors.size()), 1000);
+    const calibration::FitProgress progress = [&](double done) {
+      if (bar) bar->update(static_cast<std::uint64_t>(1000.0 * done));
+    };
+    fit = checked(automatic ? calibration::fit_auto(errors, progress) : calibration::fit(*dist, errors, progress),
+                  source + ": ");
+    if (bar) bar->finish();
   }
   const double ule = checked(calibration::quantile(fit, rho), "quantile: ");
 

@@ -7,6 +7,7 @@
 #include "algorithms/detection/emergency_detector.hpp"
 #include "runtime/cli/args.hpp"
 #include "runtime/cli/json_writer.hpp"
+#include "runtime/cli/message_text.hpp"
 #include "runtime/cli/number_file.hpp"
 #include "runtime/tools/erm_model/commands.hpp"
 
@@ -28,6 +29,9 @@ int detect_command(int argc, const char* const* argv) {
 
   detection::DetectorConfig config;
   config.ule = args.get_double("ule");
+  // detector.ule's range (erm-ecu --print-config): e_t of a 64 x 64 x 3 frame on [0, 1] is in [0, 12288].
+  if (!(config.ule >= 0.0 && config.ule <= 12288.0))
+    throw cli::UsageError("--ule: must be in [0, 12288], got " + cli::quote(args.get("ule")));
   config.window_size = static_cast<std::size_t>(args.get_int("window", 3, detection::EmergencyDetector::kMaxWindow));
   config.horizon_steps = static_cast<std::size_t>(args.get_int("horizon", 1, detection::EmergencyDetector::kMaxHorizon));
   config.confirm_steps = static_cast<std::size_t>(args.get_int("confirm", 1, static_cast<long>(config.horizon_steps)));
@@ -35,7 +39,7 @@ int detect_command(int argc, const char* const* argv) {
   if (detector.configure(config) != base::Status::ok) throw cli::UsageError("invalid detector configuration");
 
   const std::string path = args.get("errors");
-  const auto errors = cli::read_numbers(path, args.given("column") ? args.get("column") : "");
+  const auto errors = cli::read_numbers(path, args.given("column") ? args.get("column") : "", 0.0);  // e_t >= 0
   std::vector<std::optional<double>> margins;
   std::vector<std::size_t> fire_ticks;  // 1-based, as lines of a log are counted
   for (std::size_t t = 0; t < errors.size(); ++t) {

@@ -29,10 +29,11 @@ int infer_command(int argc, const char* const* argv) {
   if (!args.parse(argc, argv, 2)) return 0;
   const int scale = static_cast<int>(args.get_int("scale", 1, 64));
 
-  const cli::RgbImage png = cli::read_png(args.get("image"));
-  if (png.width != static_cast<int>(hal::kImageWidth) || png.height != static_cast<int>(hal::kImageHeight))
-    throw cli::InputError(args.get("image") + ": " + std::to_string(png.width) + "x" + std::to_string(png.height) +
-                          " pixels; the VAE reads 64x64 camera frames");
+  // The size is checked on the header, before a pixel is decoded: a small file can claim a huge image.
+  const cli::RgbImage png = cli::read_png(args.get("image"), [](int width, int height) -> std::string {
+    if (width == static_cast<int>(hal::kImageWidth) && height == static_cast<int>(hal::kImageHeight)) return "";
+    return std::to_string(width) + "x" + std::to_string(height) + " pixels; the VAE reads 64x64 camera frames";
+  });
   auto frame = std::make_unique<hal::Image>();
   std::copy(png.pixels.begin(), png.pixels.end(), frame->pixels.begin());
 

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "runtime/cli/args.hpp"
+#include "runtime/cli/message_text.hpp"
 
 namespace erm::tools {
 
@@ -16,7 +17,7 @@ calibration::Params parse_parameter_list(calibration::Distribution distribution,
   std::string entry;
   while (std::getline(in, entry, ',')) {
     const auto eq = entry.find('=');
-    if (eq == std::string::npos) throw UsageError("--params: expected name=value, got '" + entry + "'");
+    if (eq == std::string::npos) throw UsageError("--params: expected name=value, got " + cli::quote(entry));
     const std::string name = entry.substr(0, eq);
     const std::string value_text = entry.substr(eq + 1);
     bool known = false;
@@ -26,7 +27,7 @@ calibration::Params parse_parameter_list(calibration::Distribution distribution,
                        std::string(calibration::to_string(distribution)));
     }
     const auto value = cli::parse_double(value_text);
-    if (!value) throw UsageError("--params: " + name + ": not a number: '" + value_text + "'");
+    if (!value) throw UsageError("--params: " + name + ": not a number: " + cli::quote(value_text));
     if (!seen.insert(name).second) throw UsageError("--params: " + name + " given twice");
     calibration::set_parameter(params, name, *value);
   }

@@ -2,12 +2,13 @@
 // sampling, seeded, for demos and for checking a calibration end to end.
 
 #include <cstdint>
-#include <fstream>
 #include <iostream>
+#include <optional>
 #include <random>
 
 #include "algorithms/calibration/distribution.hpp"
 #include "runtime/cli/args.hpp"
+#include "runtime/cli/atomic_output.hpp"
 #include "runtime/tools/erm_model/commands.hpp"
 #include "runtime/tools/erm_model/parameter_list.hpp"
 
@@ -30,19 +31,17 @@ int sample_command(int argc, const char* const* argv) {
   const long n = args.get_int("n", 1, 100'000'000);
   std::mt19937_64 rng(static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF)));
 
-  std::ofstream file;
-  if (args.given("out")) {
-    file.open(args.get("out"));
-    if (!file) throw std::runtime_error(args.get("out") + ": cannot open for writing");
-  }
-  std::ostream& out = args.given("out") ? file : std::cout;
+  std::optional<cli::AtomicOutput> file;
+  if (args.given("out")) file.emplace(args.get("out"));
+  std::ostream& out = file ? static_cast<std::ostream&>(*file) : std::cout;
   out.precision(10);
   for (long i = 0; i < n; ++i) {
     // 53 random bits, centred in their interval: strictly inside (0, 1).
     const double uniform = (static_cast<double>(rng() >> 11) + 0.5) * 0x1p-53;
     out << calibration::sample_from_uniform(*dist, params, uniform) << '\n';
   }
-  if (!out) throw std::runtime_error("write failed");
+  if (file) file->commit();
+  else if (!(out << std::flush)) throw std::runtime_error("standard output: write failed");
   return 0;
 }
 

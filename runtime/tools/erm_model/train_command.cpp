@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <charconv>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <numeric>
@@ -19,7 +18,9 @@
 #include "algorithms/vae/vae_trainer.hpp"
 #include "hal/base/crc32.hpp"
 #include "runtime/cli/args.hpp"
+#include "runtime/cli/atomic_output.hpp"
 #include "runtime/cli/json_writer.hpp"
+#include "runtime/cli/message_text.hpp"
 #include "runtime/cli/number_file.hpp"
 #include "runtime/cli/progress_bar.hpp"
 #include "runtime/cli/summary_stats.hpp"
@@ -49,11 +50,9 @@ std::string fixed(double v, int digits) {
   return s.str();
 }
 
-void write_card(const std::string& path, const cli::Args& args, const sim::Dataset& data, std::uint32_t dataset_crc,
-                std::size_t train_frames, std::size_t validation_frames, const vae::TrainerConfig& config,
-                const std::vector<EpochRecord>& history, double training_s) {
-  std::ofstream out(path);
-  if (!out) throw cli::InputError(path + ": cannot write the model card");
+void card_json(std::ostream& out, const cli::Args& args, const sim::Dataset& data, std::uint32_t dataset_crc,
+               std::size_t train_frames, std::size_t validation_frames, const vae::TrainerConfig& config,
+               const std::vector<EpochRecord>& history, double training_s) {
   cli::JsonWriter json(out);
   json.begin_object().field("format", "erm-vae-card/1").field("architecture", "world-models-vae-64x64-z32");
   json.key("dataset").begin_object().field("path", args.get("dataset")).field("seed", data.seed);
@@ -86,6 +85,14 @@ void write_card(const std::string& path, const cli::Args& args, const sim::Datas
         .field("images_per_s", h.images_per_s).end_object();
   }
   json.end_array().end_object();
+}
+
+void write_card(const std::string& path, const cli::Args& args, const sim::Dataset& data, std::uint32_t dataset_crc,
+                std::size_t train_frames, std::size_t validation_frames, const vae::TrainerConfig& config,
+                const std::vector<EpochRecord>& history, double training_s) {
+  cli::AtomicOutput out(path);
+  card_json(out, args, data, dataset_crc, train_frames, validation_frames, config, history, training_s);
+  out.commit();
 }
 
 }  // namespace
@@ -132,6 +139,7 @@ int train_command(int argc, const char* const* argv) {
   const std::string stem = strip_suffix(out_path, ".safetensors");
   const std::string checkpoint_path = args.given("checkpoint") ? args.get("checkpoint") : stem + ".ckpt.safetensors";
   const std::string card_path = args.given("card") ? args.get("card") : stem + ".card.json";
+  for (const auto& path : {out_path, checkpoint_path, card_path}) cli::check_output_path(path);  // before epoch 1
 
   sim::Dataset data = sim::read_dataset(args.get("dataset"));
   const auto max_frames = static_cast<std::size_t>(args.get_int("max-frames", 0, 1'000'000'000));
@@ -159,7 +167,7 @@ int train_command(int argc, const char* const* argv) {
       const std::string& text = found->second;
       const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), first_epoch);
       if (error != std::errc{} || end != text.data() + text.size() || first_epoch < 0)
-        throw cli::InputError(start + ": metadata erm.epochs: not an epoch count, got '" + text + "'");
+        throw cli::InputError(start + ": metadata erm.epochs: not an epoch count, got " + cli::quote(text));
     }
   } else if (args.given("resume")) {
     resumed = model_io::read_vae_checkpoint(start).value();

@@ -40,9 +40,15 @@ int contact_sheet_command(int argc, const char* const* argv) {
     for (int y = 0; y < frame.height; ++y) {
       for (int x = 0; x < frame.width; ++x) sheet.set(x0 + x, y0 + label + y, frame.at(x, y));
     }
-    std::string text = std::to_string(s.id) + " " + s.obstacle.type + " " + s.location;
-    for (char& c : text) c = c == '_' ? ' ' : c;  // the bitmap font has no underscore
-    cli::draw_text(sheet, x0, y0 + 4, text, {230, 230, 230}, 2);
+    // "1 car A" within the tile, never into the next one: the large font if the label fits, else
+    // the small one, the obstacle's type cut with ".." if even that is too wide (id and location stay).
+    const std::string head = std::to_string(s.id) + " ", tail = std::string(" ") + s.location;
+    std::string type = s.obstacle.type;
+    for (char& c : type) c = c == '_' ? ' ' : c;  // the bitmap font has no underscore
+    const int text_scale = cli::text_width(head + type + tail, 2) <= tile ? 2 : 1;
+    const int room = tile - cli::text_width(head + tail, text_scale) - text_scale;
+    const std::string text = cli::fit_text(head + cli::fit_text(type, room, text_scale) + tail, tile, text_scale);
+    cli::draw_text(sheet, x0, y0 + 4, text, {230, 230, 230}, text_scale);
     bar.update(k + 1);
   }
   bar.finish();

@@ -21,6 +21,7 @@
 
 #include "hal/base/split_mix.hpp"
 #include "runtime/cli/args.hpp"
+#include "runtime/cli/message_text.hpp"
 #include "runtime/cli/progress_bar.hpp"
 #include "sim/autopilot/autopilot.hpp"
 #include "sim/dataset/dataset_file.hpp"
@@ -73,7 +74,7 @@ int dataset_command(int argc, const char* const* argv) {
     throw cli::UsageError("--approach-share: must be in [0, 1], got " + args.get("approach-share"));
   const std::string lighting_kind = args.get("lighting");
   if (lighting_kind != "drawn" && lighting_kind != "fixed")
-    throw cli::UsageError("--lighting: expected drawn or fixed, got '" + lighting_kind + "'");
+    throw cli::UsageError("--lighting: expected drawn or fixed, got " + cli::quote(lighting_kind));
   using Fixed = sim::FixedLight;
   const sim::Lighting fixed_light =
       sim::make_lighting(Fixed::sun_elevation_deg, Fixed::sun_azimuth_deg, Fixed::brightness, Fixed::haze);

@@ -27,8 +27,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
+#include <cstdio>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -38,6 +37,7 @@
 #include "algorithms/int8/int8_vae.hpp"
 #include "algorithms/vae/float_vae.hpp"
 #include "runtime/cli/args.hpp"
+#include "runtime/cli/atomic_output.hpp"
 #include "runtime/cli/chart.hpp"
 #include "runtime/cli/json_value.hpp"
 #include "runtime/cli/json_writer.hpp"
@@ -304,7 +304,7 @@ int error_profile_command(int argc, const char* const* argv) {
   const auto runs = static_cast<std::uint32_t>(args.get_int("runs", 1, 1000));
   const auto seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
   const std::string dir = args.get("out-dir");
-  std::filesystem::create_directories(dir);
+  cli::prepare_output_directory(dir);  // before the runs: a bad directory fails now
   const auto ule = args.given("thresholds") ? sim::read_thresholds(args.get("thresholds")) : std::map<char, double>{};
 
   const auto suite = sim::load_suite(args.get("scenarios"));
@@ -352,16 +352,16 @@ int error_profile_command(int argc, const char* const* argv) {
   draw_profiles(profiles, ule, dir + "/error_vs_distance.png");
   draw_reconstructions(order, shots, dir + "/reconstructions.png");
   {  // "A 406.79": the detector statistic's maximum per location, for toolchain/ship-model.sh
-    std::ofstream out(dir + "/detector_statistic_max.txt");
+    cli::AtomicOutput out(dir + "/detector_statistic_max.txt");
     out.precision(10);
     for (const auto& [location, values] : statistic_by_location) out << location << ' ' << cli::summarize(values).max << "\n";
-    if (!out) throw cli::InputError(dir + ": cannot write detector_statistic_max.txt");
+    out.commit();
   }
   for (const auto& [location, errors] : nominal_by_location) {
-    std::ofstream out(dir + "/nominal_errors_" + location + ".txt");
+    cli::AtomicOutput out(dir + "/nominal_errors_" + location + ".txt");
     out.precision(10);
     for (double e : errors) out << e << "\n";
-    if (!out) throw cli::InputError(dir + ": cannot write nominal_errors_" + location + ".txt");
+    out.commit();
   }
   auto write_profile = [&](std::ostream& os) {
     cli::JsonWriter json(os);
@@ -399,8 +399,9 @@ int error_profile_command(int argc, const char* const* argv) {
     json.end_object();
   };
   {
-    std::ofstream out(dir + "/profile.json");
+    cli::AtomicOutput out(dir + "/profile.json");
     write_profile(out);
+    out.commit();
   }
   if (args.given("json")) write_profile(std::cout);
   std::cerr << "wrote " << dir << "/error_vs_distance.png, reconstructions.png, profile.json and nominal_errors_*.txt\n";

@@ -4,12 +4,11 @@
 
 #include <algorithm>
 #include <chrono>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "algorithms/bo/responder_factory.hpp"
 #include "runtime/cli/args.hpp"
+#include "runtime/cli/atomic_output.hpp"
 #include "runtime/ecu/observation_loader.hpp"
 #include "runtime/cli/number_file.hpp"
 #include "runtime/cli/progress_bar.hpp"
@@ -28,7 +27,7 @@ namespace {
 // Re-runs replications 0 and 1 of the first scenario for each responder, keeping the path, and
 // draws them from above: DIR/topdown_s<ID>_<responder>_r<R>.png.
 void write_plots(const std::string& dir, const sim::CampaignConfig& config) {
-  std::filesystem::create_directories(dir);
+  cli::prepare_output_directory(dir);
   const auto model = ecu::load_observation_model(config.model_path);
   const sim::Scenario& scenario = config.scenarios.front();
   for (const auto& responder : config.responders)
@@ -107,6 +106,10 @@ int experiment_command(int argc, const char* const* argv) {
               "over the action square")
       .option("plots", "DIR", "top-down plots of replications 0 and 1 of the first scenario per responder");
   if (!args.parse(argc, argv, 2)) return 0;
+  // Every output path is tried before the campaign, so a bad one fails now, not after it.
+  for (const char* output : {"json", "markdown", "figure", "objective-map", "obstacle-share-map"})
+    if (args.given(output)) cli::check_output_path(args.get(output));
+  if (args.given("plots")) cli::prepare_output_directory(args.get("plots"));
 
   sim::CampaignConfig config;
   const std::string suite = args.get("suite") == "paper" ? "sim/scenarios" : args.get("suite");
@@ -192,12 +195,14 @@ int experiment_command(int argc, const char* const* argv) {
   }
   std::cout << records.size() + unseen.size() << " runs in " << wall_s << " s\n";
   if (args.given("json")) {
-    auto out = cli::open_output(args.get("json"));
+    cli::AtomicOutput out(args.get("json"));
     sim::write_json(out, config, summary, records, wall_s);
+    out.commit();
   }
   if (args.given("markdown")) {
-    auto out = cli::open_output(args.get("markdown"));
+    cli::AtomicOutput out(args.get("markdown"));
     sim::write_markdown(out, config, summary, records);
+    out.commit();
   }
   if (args.given("figure")) sim::draw_response_figure(args.get("figure"), config.scenarios.front().id, config, records);
   const std::vector<sim::HeldAction> held = sim::held_actions(summary, records);

@@ -1,6 +1,7 @@
 #include "sim/tools/erm_sim/scenario_run.hpp"
 
 #include "hal/base/split_mix.hpp"
+#include "runtime/cli/message_text.hpp"
 #include "sim/episode/episode.hpp"
 #include "sim/world/town_map.hpp"
 
@@ -36,7 +37,7 @@ ScenarioRun run_from_options(const cli::Args& args) {
   ScenarioRun run;
   run.responder = args.get("responder");
   if (run.responder != "none" && run.responder != "random") {
-    throw cli::UsageError("--responder: expected none or random, got '" + run.responder + "'");
+    throw cli::UsageError("--responder: expected none or random, got " + cli::quote(run.responder));
   }
   run.scenario = sim::load_scenario(args.get("file"));
   run.seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
