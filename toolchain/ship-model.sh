@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Regenerates the shipped VAE and everything derived from it, in one command:
-#   1. a nominal dataset: erm-sim dataset (one simulated hour, 72,000 frames, seed 1);
+#   1. a nominal dataset: erm-sim dataset (one simulated hour, 72,000 frames, seed 12) under the
+#      paper suite's fixed light (METHOD.md D3), half of the 5 s drives on the scenarios'
+#      approaches, 30 % of them starting turned or displaced (the last dataset the shipped model
+#      was trained on);
 #   2. training: erm-model train (batch 32, Adam 1e-3, KL weight 1) -> runtime/models/vae.safetensors,
 #      its model card vae.card.json;
 #   3. the nine scenarios' error profiles: erm-sim error-profile (e_t with and without the
@@ -13,8 +16,8 @@
 #   6. the figures with those thresholds, and the int8 model's agreement along the same runs
 #      -> docs/images/vae_error_vs_distance.png, docs/images/vae_reconstructions.png,
 #      runtime/models/vae.profile.json.
-# Step 2 trains EPOCHS from scratch at one learning rate. The shipped model took six resumed runs
-# over three datasets (its card, vae.card.json, and the README's "The VAE" list them); re-derive
+# Step 2 trains EPOCHS from scratch at one learning rate. The shipped model took eight resumed runs
+# over five datasets (its card, vae.card.json, and the README's "The VAE" list them); re-derive
 # steps 3-6 for it with SKIP_TRAIN=1.
 # With SKIP_TRAIN=1 steps 1-2 are skipped (re-derive everything from the model in MODELS_DIR).
 # A candidate model is derived the same way without touching the shipped one: put its
@@ -30,10 +33,11 @@ models="${MODELS_DIR:-runtime/models}"
 figures="${FIGURES_DIR:-docs/images}"
 mkdir -p "$work" "$models" "$figures"
 
-dataset="$work/nominal_72k_seed1.ermds"
+dataset="$work/nominal_72k_seed12_fixed_approach.ermds"
 if [ ! -s "$dataset" ]; then
   echo "== 1. nominal dataset (72,000 frames)"
-  "$bin/erm-sim" dataset --frames 72000 --seed 1 --out "$dataset"
+  "$bin/erm-sim" dataset --frames 72000 --seed 12 --drive-s 5 --lighting fixed --heading-offset-deg 20 \
+    --lateral-offset-m 1.0 --perturbed-share 0.3 --approach-share 0.5 --out "$dataset"
 fi
 
 if [ "${SKIP_TRAIN:-0}" != 1 ]; then

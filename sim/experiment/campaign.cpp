@@ -36,6 +36,7 @@ RunSpec run_spec(const CampaignConfig& config, const Scenario& scenario, const s
   spec.arming = config.arming;
   spec.vehicle = config.vehicle;
   spec.camera_sees_obstacle = config.camera_sees_obstacle;
+  spec.camera_sees_poles = config.camera_sees_poles;
   return spec;
 }
 

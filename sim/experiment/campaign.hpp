@@ -27,6 +27,7 @@ struct CampaignConfig {
   executive::ArmingConfig arming{};                                              // RunSpec's
   VehicleParams vehicle{};                                                       // RunSpec's
   bool camera_sees_obstacle = true;                                              // RunSpec's
+  bool camera_sees_poles = true;                                                 // RunSpec's
 };
 
 // Runs in a fixed order (scenario, responder, replication) whatever the thread count; `progress`

@@ -13,7 +13,9 @@ namespace erm::sim {
 
 RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   const Scenario& scenario = *spec.scenario;
-  ScenarioWorld world(scenario, spec.seed, spec.replication, spec.target_speed_kmh, spec.vehicle);
+  CameraConfig camera;
+  camera.draw_poles = spec.camera_sees_poles;
+  ScenarioWorld world(scenario, spec.seed, spec.replication, spec.target_speed_kmh, spec.vehicle, camera);
   Simulator& simulator = world.simulator;
   Episode& episode = simulator.episode();
   Autopilot& autopilot = world.autopilot;

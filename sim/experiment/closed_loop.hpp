@@ -57,6 +57,9 @@ struct RunSpec {
   // false: the camera does not see the obstacle (Simulator::hide_obstacle_from_camera), a study
   // of what the obstacle adds to the error-rate; the run's physics are unchanged.
   bool camera_sees_obstacle = true;
+  // false: the camera leaves the lamp posts out (CameraConfig::draw_poles), a study of what they
+  // do to the detector's false alarms; the car still collides with them.
+  bool camera_sees_poles = true;
   bool keep_path = false;  // copy the episode's time series into RunRecord::path (for plots)
 };
 

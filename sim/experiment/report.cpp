@@ -354,13 +354,14 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
       .field("brake_lag_s", config.vehicle.brake_lag_s).field("steer_lag_s", config.vehicle.steer_lag_s)
       .field("max_steer_rate_radps", config.vehicle.max_steer_rate_radps).end_object();
   const bo::ResponderConfig& b = config.bo;
-  json.key("bo").begin_object().field("first_action", bo::to_string(b.first_action))
+  json.key("bo_config").begin_object().field("first_action", bo::to_string(b.first_action))
       .field("length_scale", b.gp.kernel.length_scales[0]).field("smoothing_window", static_cast<std::uint64_t>(b.smoothing.window))
       .field("gp_mean", gp::to_string(b.gp.mean_kind)).field("centred_targets", b.centre_targets)
       .field("hold_ticks", static_cast<std::uint64_t>(b.hold_ticks))
       .field("fit_iterations", static_cast<std::uint64_t>(b.fit_hyperparameters ? b.fit_iterations : 0))
       .field("error_scale", b.error_scale).end_object();
-  json.field("arming", config.arming.require_steady ? "steady" : "window-full");
+  json.field("arming", config.arming.require_steady ? "steady" : "window-full")
+      .field("camera_sees_obstacle", config.camera_sees_obstacle).field("camera_sees_poles", config.camera_sees_poles);
   json.key("summary").begin_object();
   for (std::size_t j = 0; j < s.responders.size(); ++j) {
     const auto centre = cli::summarize(trigger_distances(records, s.responders[j], false));
@@ -401,6 +402,8 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
   json.key("scenarios").begin_array();
   for (std::size_t i = 0; i < s.scenario_ids.size(); ++i) {
     json.begin_object().field("id", s.scenario_ids[i]);
+    json.key("paper").begin_object().field("bo_pct", paper_success_pct(config, i, true))
+        .field("random_pct", paper_success_pct(config, i, false)).end_object();
     for (std::size_t j = 0; j < s.responders.size(); ++j) {
       const CellSummary& c = s.cells[i][j];
       const Interval ci = wilson_95(c.successes, c.runs);

@@ -15,7 +15,7 @@ struct ScenarioWorld {
   // The drawn speed offset applies around `target_speed_kmh` (Test 2 runs Test 1's draws at 30).
   // `vehicle`: the car's parameters, for the episode and the autopilot alike.
   ScenarioWorld(const Scenario& scenario, std::uint64_t seed, std::uint32_t replication, double target_speed_kmh,
-                const VehicleParams& vehicle = {});
+                const VehicleParams& vehicle = {}, const CameraConfig& camera = {});
 
   ScenarioDraw draw;
   Simulator simulator;

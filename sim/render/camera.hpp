@@ -34,6 +34,9 @@ struct CameraConfig {
   // Objects beyond this are not tested; the scene fades into the horizon colour from
   // fade_start_m to max_distance_m so nothing pops in as the car approaches.
   double max_distance_m = 80.0;
+  // A study only (erm-sim experiment --camera-without-poles): false leaves the lamp posts out of
+  // the frame, to measure what they do to the VAE's error; the car still collides with them.
+  bool draw_poles = true;
   double fade_start_m = 60.0;
 };
 

@@ -186,6 +186,7 @@ void Renderer::gather(const TownMap& map, std::span<const ObstaclePrimitive> obs
         break;
       }
       case ObjectKind::pole: {
+        if (!config_.draw_poles) break;
         const Pole& p = map.poles()[ref.index];
         offer(cylinder(p.cylinder, to_vec(p.colour.r, p.colour.g, p.colour.b)), frame);
         break;

@@ -91,6 +91,8 @@ int experiment_command(int argc, const char* const* argv) {
             "blind to the obstacle and no response; reports per scenario and location\n"
             "the share of drives on which the detector fired (--reps: drives per\n"
             "scenario, default 50)")
+      .flag("camera-without-poles", "the camera leaves the lamp posts out of its frames (a study of what\n"
+            "they do to the detector; the car still collides with them)")
       .option("actuators", "KIND", "typical (the car's lags and steering rate) or instant (none, and\n"
               "lock to lock in about a tick: a sensitivity study)", "typical")
       .flag("obstacle-share", "with --speed 30: also run every run with the camera blind to the\n"
@@ -158,6 +160,7 @@ int experiment_command(int argc, const char* const* argv) {
   if (args.get("end-rule") == "first-campaign") config.end_rule = sim::EndRule::first_campaign();
   else if (args.get("end-rule") != "paper")
     throw cli::UsageError("--end-rule: expected paper or first-campaign, got '" + args.get("end-rule") + "'");
+  config.camera_sees_poles = !args.given("camera-without-poles");
   if (args.get("arming") == "window-full") config.arming.require_steady = false;
   else if (args.get("arming") != "steady")
     throw cli::UsageError("--arming: expected steady or window-full, got '" + args.get("arming") + "'");

@@ -1,0 +1,72 @@
+#!/usr/bin/env python3
+"""Table 1 of a campaign report: both tests side by side, beside the paper's numbers.
+
+usage: table1.py TEST1.json TEST2.json [RESPONDER ...]
+Reads two `erm-sim experiment --json` files (Test 1 at 20 km/h, Test 2 at 30 km/h) and prints two
+Markdown tables: the paper's layout (per scenario, BO+GP and random in both tests, each beside
+the paper's number), then every responder's average over the nine scenarios in both tests. The
+responders of the second table default to every responder of the Test 1 file. Cells: success %,
+with the Wilson 95 % interval in the first table.
+"""
+import json
+import sys
+
+
+def load(path, kmh):
+    with open(path) as f:
+        campaign = json.load(f)
+    if campaign.get("speed_kmh") != kmh:
+        sys.exit(f"table1.py: {path}: speed_kmh: expected {kmh}, got {campaign.get('speed_kmh')}")
+    return campaign
+
+
+def cell(c):
+    return f"{c['success_pct']:.0f} ({c['wilson95_lo_pct']:.0f}–{c['wilson95_hi_pct']:.0f})"
+
+
+def paper_average(campaign, key):
+    return sum(s["paper"][key] for s in campaign["scenarios"]) / len(campaign["scenarios"])
+
+
+def main(argv):
+    if len(argv) > 1 and argv[1] in ("-h", "--help"):
+        print(__doc__.strip())
+        return 0
+    if len(argv) < 3:
+        print(__doc__.strip(), file=sys.stderr)
+        return 2
+    tests = [load(argv[1], 20), load(argv[2], 30)]
+    responders = argv[3:] or list(tests[0]["summary"].keys())
+    for t, path in zip(tests, argv[1:3]):
+        missing = [r for r in set(responders) | {"bo", "random"} if r not in t["summary"]]
+        if missing:
+            sys.exit(f"table1.py: {path}: no responder {', '.join(sorted(missing))}")
+
+    print("| scenario | Test 1 BO+GP | paper | Test 1 random | paper | Test 2 BO+GP | paper | Test 2 random | paper |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for i, sid in enumerate(s["id"] for s in tests[0]["scenarios"]):
+        row = [str(sid)]
+        for t in tests:
+            s = t["scenarios"][i]
+            row += [cell(s["bo"]), f"{s['paper']['bo_pct']:g}", cell(s["random"]), f"{s['paper']['random_pct']:g}"]
+        print("| " + " | ".join(row) + " |")
+    row = ["**average**"]
+    for t in tests:
+        row += [f"**{t['summary']['bo']['success_pct']:.1f}**", f"**{paper_average(t, 'bo_pct'):.1f}**",
+                f"**{t['summary']['random']['success_pct']:.1f}**", f"**{paper_average(t, 'random_pct'):.1f}**"]
+    print("| " + " | ".join(row) + " |")
+
+    print()
+    print("| responder | Test 1 (20 km/h, detector) | Test 2 (30 km/h, manual at 12 m) | paper, Test 1 / Test 2 |")
+    print("|---|---|---|---|")
+    paper = {"bo": (paper_average(tests[0], "bo_pct"), paper_average(tests[1], "bo_pct")),
+             "random": (paper_average(tests[0], "random_pct"), paper_average(tests[1], "random_pct")),
+             "none": (0.0, 0.0)}
+    for r in responders:
+        p = f"{paper[r][0]:.1f} / {paper[r][1]:.1f}" if r in paper else "–"
+        print(f"| {r} | {tests[0]['summary'][r]['success_pct']:.1f} | {tests[1]['summary'][r]['success_pct']:.1f} | {p} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
