@@ -25,6 +25,8 @@ if [ "${REPORT_ONLY:-0}" != 1 ]; then
 run test1 --speed 20 --responders "$responders" --figure "$images/figure3_test1.png" --plots "$images"
 run test2 --speed 30 --responders "$responders" --figure "$images/figure3_test2.png"
 run false_alarms --speed 20 --false-alarms
+# A study of the cause, not a protocol: the same drives with the lamp posts left out of the frame.
+run false_alarms_without_poles --speed 20 --false-alarms --camera-without-poles
 run test1_variants --speed 20 --responders "$variants"
 run test2_variants --speed 30 --responders "$variants"
 run test1_first_end_rule --speed 20 --responders bo,random,brake,swerve --end-rule first-campaign
@@ -73,6 +75,25 @@ table1() { toolchain/report/table1.py "$work/$1.json" "$work/$2.json" "${@:3}"; 
   echo "no response, 50 drives per scenario (target ≤ 5 % fired):"
   echo
   cat "$work/false_alarms.md"
+  echo
+  echo "The same drives with the lamp posts left out of the camera's frames (\`--camera-without-poles\`,"
+  echo "a study of the cause, not a protocol):"
+  echo
+  cat "$work/false_alarms_without_poles.md"
+  echo
+  echo "The shipped VAE's nominal e_t along the approaches (\`runtime/models/vae.profile.json\`, 5 runs per"
+  echo "scenario) against its ULe and the paper's (Table D2), in METHOD.md D1's unit:"
+  echo
+  python3 - <<'PY'
+import json
+profile = json.load(open("runtime/models/vae.profile.json"))["nominal_by_location"]
+ule = json.load(open("runtime/models/vae.thresholds.json"))["locations"]
+paper = {"A": "35", "B": "38", "C": "38", "D": "29", "E": "32"}
+print("| location | nominal median | nominal p99 | nominal max | detector's statistic, max | ULe (Burr III, ρ = 0.995) | paper's ULe |")
+print("|---|---|---|---|---|---|---|")
+for loc, p in profile.items():
+    print(f"| {loc} | {p['median']:.1f} | {p['p99']:.1f} | {p['max']:.1f} | {p['detector_statistic_max']:.1f} | {ule[loc]['ule']:.1f} | {paper[loc]} |")
+PY
   echo
   echo "## Sensitivities: each earlier choice once"
   echo

@@ -17,6 +17,7 @@ packages=(
   libclang-rt-dev   # libFuzzer's and the sanitizers' runtimes (only recommended by clang)
   g++-aarch64-linux-gnu  # the ECU's cross compiler (tests/cross: the NEON kernels)
   qemu-user         # runs the aarch64 tests on this x86-64 host
+  python3           # the CLI tests read JSON with it; the report scripts assemble tables
 )
 
 missing=()
