@@ -68,6 +68,7 @@ table1() { toolchain/report/table1.py "$work/$1.json" "$work/$2.json" "${@:3}"; 
   echo
   section "$work/test1.md" "How the runs ended"
   section "$work/test1.md" "Successes / runs by the bumper gap"
+  echo
   echo "Test 2 (the trigger at 12 m, a 7.3 m bumper gap for a car):"
   echo
   section "$work/test2.md" "How the runs ended"
@@ -95,6 +96,10 @@ for loc, p in profile.items():
     print(f"| {loc} | {p['median']:.1f} | {p['p99']:.1f} | {p['max']:.1f} | {p['detector_statistic_max']:.1f} | {ule[loc]['ule']:.1f} | {paper[loc]} |")
 PY
   echo
+  echo "The motorcycle and the street sign barely lift e_t (\`docs/images/vae_error_vs_distance.png\`):"
+  echo "the sign's 0.9 × 0.6 m plate is about 3 × 2 pixels at 10 m from the camera, a limit of the"
+  echo "64 × 64 frame rather than of the model."
+  echo
   echo "## Sensitivities: each earlier choice once"
   echo
   echo "### The method: D1's unit and D2's mean and kernel"
@@ -104,7 +109,7 @@ PY
   echo "on their mean (the first campaign's best variant); bo-mse255: the rates in the first campaign's"
   echo "unit of e_t (×65025/12288), so that they weigh 5.3 times as much against the age penalty."
   echo
-  table1 test1_variants test2_variants bo-fixed bo-zero bo-centred bo-mse255 | sed -n '/^| responder/,$p'
+  table1 test1_variants test2_variants bo-fixed bo-zero bo-centred bo-mse255
   echo
   echo "### D4: the first campaign's end rule (a 1 s standstill anywhere, or the episode's end, is a success)"
   echo
@@ -128,7 +133,7 @@ PY
   echo
   echo "### D3: the robustness suite (the light drawn per run, the same thresholds)"
   echo
-  table1 robustness_test1 robustness_test2 bo random none brake swerve | sed -n '/^| responder/,$p'
+  table1 robustness_test1 robustness_test2 bo random none brake swerve
   echo
   echo "False alarms under the drawn light:"
   echo

@@ -311,7 +311,7 @@ void write_markdown(std::ostream& out, const CampaignConfig& config, const Campa
       out << std::fixed << std::setprecision(0) << " " << c.success_pct() << " (" << 100 * ci.lo << "–" << 100 * ci.hi
           << ") |";
     }
-    out << std::defaultfloat << " " << paper_pct(i, true) << " | " << paper_pct(i, false) << " |\n";
+    out << std::defaultfloat << std::setprecision(6) << " " << paper_pct(i, true) << " | " << paper_pct(i, false) << " |\n";
     paper_sum[0] += paper_pct(i, true);
     paper_sum[1] += paper_pct(i, false);
   }

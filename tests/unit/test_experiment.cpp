@@ -88,10 +88,15 @@ TEST_CASE("report: successes by the bumper gap at the first trigger, and how the
   CHECK(test1.find("| bo | 0 / 1 | 0 / 1 | 1 / 1 | 0 / 1 | 0 / 0 | 1 / 1 |") != std::string::npos);
   // runs; stopped in front, passed, held up, hit the obstacle, hit something else, time elapsed
   CHECK(test1.find("| bo | 5 | 1 | 1 | 1 | 1 | 1 | 0 |") != std::string::npos);
+  // The paper's Table 1 beside ours, as the scenario file has it (scenario 1: 80 and 10 % at 20
+  // km/h, 82 and 5 % at 30), and its averages over the suite's one scenario.
+  CHECK(test1.find(" | 80 | 10 |\n") != std::string::npos);
+  CHECK(test1.find("| **80.0** | **10.0** |") != std::string::npos);
   // A manual trigger comes at one place: no gap table, but how the runs ended.
   const std::string test2 = markdown(30.0);
   CHECK(test2.find("not triggered") == std::string::npos);
   CHECK(test2.find("| bo | 5 | 1 | 1 | 1 | 1 | 1 | 0 |") != std::string::npos);
+  CHECK(test2.find(" | 82 | 5 |\n") != std::string::npos);
 }
 
 TEST_CASE("report: the error-rate early in the response, by outcome", "[experiment]") {

@@ -4,7 +4,8 @@
 usage: table1.py TEST1.json TEST2.json [RESPONDER ...]
 Reads two `erm-sim experiment --json` files (Test 1 at 20 km/h, Test 2 at 30 km/h) and prints two
 Markdown tables: the paper's layout (per scenario, BO+GP and random in both tests, each beside
-the paper's number), then every responder's average over the nine scenarios in both tests. The
+the paper's number; only when both files have bo and random), then every responder's average
+over the nine scenarios in both tests. The
 responders of the second table default to every responder of the Test 1 file. Cells: success %,
 with the Wilson 95 % interval in the first table.
 """
@@ -38,10 +39,17 @@ def main(argv):
     tests = [load(argv[1], 20), load(argv[2], 30)]
     responders = argv[3:] or list(tests[0]["summary"].keys())
     for t, path in zip(tests, argv[1:3]):
-        missing = [r for r in set(responders) | {"bo", "random"} if r not in t["summary"]]
+        missing = [r for r in responders if r not in t["summary"]]
         if missing:
-            sys.exit(f"table1.py: {path}: no responder {', '.join(sorted(missing))}")
+            sys.exit(f"table1.py: {path}: no responder {', '.join(missing)}")
+    if all("bo" in t["summary"] and "random" in t["summary"] for t in tests):
+        paper_layout(tests)
+        print()
+    averages(tests, responders)
+    return 0
 
+
+def paper_layout(tests):
     print("| scenario | Test 1 BO+GP | paper | Test 1 random | paper | Test 2 BO+GP | paper | Test 2 random | paper |")
     print("|---|---|---|---|---|---|---|---|---|")
     for i, sid in enumerate(s["id"] for s in tests[0]["scenarios"]):
@@ -56,7 +64,8 @@ def main(argv):
                 f"**{t['summary']['random']['success_pct']:.1f}**", f"**{paper_average(t, 'random_pct'):.1f}**"]
     print("| " + " | ".join(row) + " |")
 
-    print()
+
+def averages(tests, responders):
     print("| responder | Test 1 (20 km/h, detector) | Test 2 (30 km/h, manual at 12 m) | paper, Test 1 / Test 2 |")
     print("|---|---|---|---|")
     paper = {"bo": (paper_average(tests[0], "bo_pct"), paper_average(tests[1], "bo_pct")),
@@ -65,7 +74,6 @@ def main(argv):
     for r in responders:
         p = f"{paper[r][0]:.1f} / {paper[r][1]:.1f}" if r in paper else "–"
         print(f"| {r} | {tests[0]['summary'][r]['success_pct']:.1f} | {tests[1]['summary'][r]['success_pct']:.1f} | {p} |")
-    return 0
 
 
 if __name__ == "__main__":
