@@ -19,11 +19,16 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt 2.7 REQUIRED)
 
 # Dependencies point downwards: runtime -> algorithms -> hal/base; drivers -> hal; sim -> hal.
+# runtime/host (the tools' plumbing) and sim may use the firmware's targets, never the reverse.
 add_subdirectory(hal)
 add_subdirectory(algorithms)
 add_subdirectory(drivers)
 add_subdirectory(runtime)
 add_subdirectory(sim)
+
+# No firmware target may link a host or simulator target (runtime/host, sim, tests).
+include(toolchain/cmake/ErmFirmwareCheck.cmake)
+erm_check_firmware_dependencies()
 
 include(CTest)
 if(BUILD_TESTING)

@@ -4,7 +4,7 @@
 #                  METHOD.md section 4);
 #   ule_detector = the detector's statistic's maximum on the same nominal runs + 5 % (the
 #                  lowest threshold at which the detector never fired there).
-# Writes the thresholds file (format erm-thresholds/1) that erm-sim and erm-ecu read.
+# Writes the thresholds file (format erm-thresholds/1) that erm-sim (experiment, ecu) reads; erm-ecu takes its value as detector.ule.
 # usage: toolchain/calibrate-thresholds.sh BIN_DIR PROFILE_DIR OUT.json
 set -euo pipefail
 bin="$1"

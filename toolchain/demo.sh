@@ -7,8 +7,9 @@
 #      runtime/models/vae.thresholds.json), the firmware's supervisor; prints Table 1 beside the
 #      paper's, how the runs ended and where the detector fired, writes every run as JSON, the
 #      Figure 3 analogue and top-down plots of scenario 1 (about 2 minutes here);
-#   3. the firmware binary: erm-ecu runs scenario 1 on its in-process ports (the simulated
-#      vehicle on a loopback CAN bus), its telemetry and transitions written out.
+#   3. the firmware node beside the simulated vehicle: erm-sim ecu runs scenario 1 with erm-ecu's
+#      node and configuration on a loopback CAN bus, its telemetry and transitions written out;
+#      erm-ecu --check, the firmware binary's own start-up.
 # Both tests, every responder and the sensitivities: toolchain/campaign-report.sh (README).
 # usage: toolchain/demo.sh BIN_DIR      (outputs in build/demo/)
 set -euo pipefail
@@ -25,9 +26,11 @@ echo "== 2. Test 1 (20 km/h, detector trigger): 9 scenarios x 20 replications x 
   --json "$out/campaign_20kmh.json" --figure "$out/figure3_scenario1.png" --plots "$out"
 
 echo
-echo "== 3. erm-ecu: the firmware on its ports, scenario 1, lockstep"
-"$bin/erm-ecu" --config runtime/ecu/erm-ecu.conf --scenario 1 \
+echo "== 3. erm-sim ecu: the firmware node and the simulated vehicle, scenario 1, lockstep"
+"$bin/erm-sim" ecu --config runtime/ecu/erm-ecu.conf --scenario 1 \
   --telemetry "$out/ecu_telemetry.csv" --transitions "$out/ecu_transitions.csv"
+ule_a=$(python3 -c 'import json; print(json.load(open("runtime/models/vae.thresholds.json"))["locations"]["A"]["ule"])')
+"$bin/erm-ecu" --config runtime/ecu/erm-ecu.conf --set "detector.ule=$ule_a" --check
 
 echo
 echo "outputs in $out/: contact_sheet.png, campaign_20kmh.json (every run), figure3_scenario1.png,"

@@ -12,6 +12,11 @@
 
 namespace erm::detection {
 
+// A ULe no extrapolated e_t reaches (e_t is at most 12288, METHOD.md D1; a quadratic over M
+// of them, K ticks ahead, stays far below): the detector never fires. Test 2's setting, where
+// the test bench's manual trigger starts every response.
+inline constexpr double kUleNeverFires = 1e12;
+
 struct DetectorConfig {
   std::size_t window_size = 15;   // M: errors in the fit
   std::size_t horizon_steps = 7;  // K: ticks extrapolated ahead

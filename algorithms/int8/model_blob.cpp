@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "hal/base/crc32.hpp"
+#include "hal/base/little_endian.hpp"
 
 namespace erm::int8 {
 namespace {
@@ -26,7 +27,8 @@ class ByteWriter {
   explicit ByteWriter(std::vector<std::uint8_t>& out) : out_(out) {}
   void u8(std::uint8_t v) { out_[at_++] = v; }
   void u32(std::uint32_t v) {
-    for (int i = 0; i < 4; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
+    base::store_le(v, out_.data() + at_);
+    at_ += 4;
   }
   void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
   void f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
@@ -49,8 +51,12 @@ class ByteReader {
   ByteReader(std::span<const std::uint8_t> bytes, std::size_t at) : bytes_(bytes), at_(at) {}
   std::uint8_t u8() { return at_ < bytes_.size() ? bytes_[at_++] : 0; }
   std::uint32_t u32() {
-    std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(u8()) << (8 * i);
+    if (at_ > bytes_.size() || bytes_.size() - at_ < 4) {
+      at_ = bytes_.size();
+      return 0;
+    }
+    const std::uint32_t v = base::load_le<std::uint32_t>(bytes_.data() + at_);
+    at_ += 4;
     return v;
   }
   std::int32_t i32() { return static_cast<std::int32_t>(u32()); }
@@ -278,26 +284,26 @@ std::string validate_model(const Int8Model& model) {
   return {};
 }
 
-BlobResult parse_model(std::span<const std::uint8_t> bytes) {
-  if (bytes.size() < kBlobHeaderBytes) return BlobResult::failure(truncated(bytes.size()));
+base::Expected<Int8Model> parse_model(std::span<const std::uint8_t> bytes) {
+  if (bytes.size() < kBlobHeaderBytes) return base::Expected<Int8Model>::failure(truncated(bytes.size()));
   for (std::size_t i = 0; i < sizeof kBlobMagic; ++i)
-    if (bytes[i] != static_cast<std::uint8_t>(kBlobMagic[i])) return BlobResult::failure("bad magic: not an ERMQ blob");
+    if (bytes[i] != static_cast<std::uint8_t>(kBlobMagic[i])) return base::Expected<Int8Model>::failure("bad magic: not an ERMQ blob");
   if (const auto version = read_u32_at(bytes, 4); version != kBlobVersion)
-    return BlobResult::failure("unsupported format version " + std::to_string(version) + " (this loader reads " +
+    return base::Expected<Int8Model>::failure("unsupported format version " + std::to_string(version) + " (this loader reads " +
                                std::to_string(kBlobVersion) + ")");
   if (bytes.size() == kBlobBytes) {
     const auto stored = read_u32_at(bytes, kBlobCrcOffset);
     const auto computed = base::crc32_update(0, bytes.first(kBlobCrcOffset));
-    if (stored != computed) return BlobResult::failure("bad CRC: stored " + fmt_hex(stored) + ", computed " + fmt_hex(computed));
+    if (stored != computed) return base::Expected<Int8Model>::failure("bad CRC: stored " + fmt_hex(stored) + ", computed " + fmt_hex(computed));
   }
-  if (bytes.size() < kBlobParamsOffset) return BlobResult::failure(truncated(bytes.size()));
-  if (auto why = check_descriptor(bytes); !why.empty()) return BlobResult::failure(std::move(why));
-  if (bytes.size() < kBlobBytes) return BlobResult::failure(truncated(bytes.size()));
+  if (bytes.size() < kBlobParamsOffset) return base::Expected<Int8Model>::failure(truncated(bytes.size()));
+  if (auto why = check_descriptor(bytes); !why.empty()) return base::Expected<Int8Model>::failure(std::move(why));
+  if (bytes.size() < kBlobBytes) return base::Expected<Int8Model>::failure(truncated(bytes.size()));
   if (bytes.size() > kBlobBytes)
-    return BlobResult::failure(std::to_string(bytes.size() - kBlobBytes) + " trailing bytes after the CRC (" +
+    return base::Expected<Int8Model>::failure(std::to_string(bytes.size() - kBlobBytes) + " trailing bytes after the CRC (" +
                                std::to_string(bytes.size()) + " bytes, expected " + std::to_string(kBlobBytes) + ")");
   Int8Model model = decode(bytes);
-  if (auto why = validate_model(model); !why.empty()) return BlobResult::failure(std::move(why));
+  if (auto why = validate_model(model); !why.empty()) return base::Expected<Int8Model>::failure(std::move(why));
   return model;
 }
 

@@ -59,6 +59,7 @@
 #include <vector>
 
 #include "algorithms/int8/int8_model.hpp"
+#include "hal/base/expected.hpp"
 
 namespace erm::int8 {
 
@@ -116,36 +117,15 @@ constexpr std::int64_t max_abs_dot(const LayerShape& layer) { return layer_taps(
 static_assert(kBlobParamsOffset == 280);
 static_assert(kBlobBytes == 4'342'812);
 
-// A parsed model or the reason there is none (never both, never a partial model).
-class BlobResult {
- public:
-  BlobResult(Int8Model model) : model_(std::move(model)) {}  // NOLINT: implicit by design
-  static BlobResult failure(std::string reason) {
-    BlobResult r;
-    r.error_ = std::move(reason);
-    return r;
-  }
-
-  [[nodiscard]] bool ok() const noexcept { return model_.has_value(); }
-  // Precondition: ok().
-  [[nodiscard]] const Int8Model& model() const& noexcept { return *model_; }
-  [[nodiscard]] Int8Model take() && noexcept { return std::move(*model_); }
-  // One line, empty when ok().
-  [[nodiscard]] const std::string& error() const noexcept { return error_; }
-
- private:
-  BlobResult() = default;
-  std::optional<Int8Model> model_;
-  std::string error_;
-};
 
 // The blob of `model`, kBlobBytes long. It writes values as they are (so tools and tests can
 // make blobs the loader refuses; check validate_model first); it returns an empty vector when a
 // vector's size does not match the architecture, since there is nothing sensible to write then.
 std::vector<std::uint8_t> serialize_model(const Int8Model& model);
 
-// Parses and checks a whole blob (the order of the checks is at the top of this file).
-BlobResult parse_model(std::span<const std::uint8_t> bytes);
+// Parses and checks a whole blob (the order of the checks is at the top of this file): the model
+// or the one-line reason there is none, never a partial model.
+base::Expected<Int8Model> parse_model(std::span<const std::uint8_t> bytes);
 
 // Empty when the firmware would accept `model`; else the loader's reason, naming the layer
 // and channel or weight: vector sizes, scales, zero points, multipliers, shifts, the

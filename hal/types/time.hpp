@@ -18,6 +18,12 @@ struct MonotonicClock {
 using Duration = MonotonicClock::duration;
 using TimePoint = MonotonicClock::time_point;
 
+// The system's one tick period: 20 Hz, the paper's control rate (METHOD.md section 1). The
+// firmware's loop, the simulated vehicle's step and the lockstep clock all follow it.
+inline constexpr Duration kTickPeriod = std::chrono::milliseconds(50);
+inline constexpr std::int64_t kTickPeriod_ms = 50;
+static_assert(std::chrono::milliseconds(kTickPeriod_ms) == kTickPeriod);
+
 constexpr double to_seconds(Duration d) noexcept { return std::chrono::duration<double>(d).count(); }
 constexpr double to_milliseconds(Duration d) noexcept {
   return std::chrono::duration<double, std::milli>(d).count();

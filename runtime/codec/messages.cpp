@@ -5,6 +5,7 @@
 #include <cmath>
 #include <span>
 
+#include "hal/base/little_endian.hpp"
 #include "runtime/codec/crc8.hpp"
 
 namespace erm::codec {
@@ -22,12 +23,11 @@ std::uint16_t quantize_fraction(double fraction) noexcept {
 double dequantize_fraction(std::uint16_t raw) noexcept { return static_cast<double>(raw) / kFractionScale; }
 
 void put_u16(hal::CanFrame& frame, std::size_t offset, std::uint16_t value) noexcept {
-  frame.data[offset] = static_cast<std::uint8_t>(value & 0xFFU);  // Intel: low byte first
-  frame.data[offset + 1] = static_cast<std::uint8_t>(value >> 8);
+  base::store_le(value, frame.data.data() + offset);  // Intel byte order: low byte first
 }
 
 std::uint16_t get_u16(const hal::CanFrame& frame, std::size_t offset) noexcept {
-  return static_cast<std::uint16_t>(frame.data[offset] | (frame.data[offset + 1] << 8));
+  return base::load_le<std::uint16_t>(frame.data.data() + offset);
 }
 
 void put_action(hal::CanFrame& frame, hal::Action action) noexcept {

@@ -1,10 +1,11 @@
 # The firmware node (erm_ecu): the supervisor wired to its camera and CAN ports through the
-# message codec, and the configuration table of erm-ecu. The model loader (start-up only) is a
-# target of its own, so the node links neither VAE.
-add_library(erm_ecu STATIC ecu.cpp ecu_config.cpp)
+# message codec, and the configuration table of erm-ecu.
+add_library(erm_ecu STATIC ecu.cpp ecu_config.cpp startup.cpp)
 erm_target_defaults(erm_ecu)
-target_link_libraries(erm_ecu PUBLIC erm_executive erm_codec erm_bo erm_hal_ports erm_hal_types)
+target_link_libraries(erm_ecu PUBLIC erm_executive erm_codec erm_bo erm_hal_ports erm_hal_types PRIVATE erm_file_driver erm_rt_setup)
 
-add_library(erm_observation_loader STATIC observation_loader.cpp)
-erm_target_defaults(erm_observation_loader)
-target_link_libraries(erm_observation_loader PUBLIC erm_executive PRIVATE erm_vae erm_int8 erm_vae_file erm_int8_file)
+# The model the firmware loads at start-up (the int8 VAE): a target of its own, so the node
+# itself links no VAE.
+add_library(erm_ecu_model STATIC observation_loader.cpp)
+erm_target_defaults(erm_ecu_model)
+target_link_libraries(erm_ecu_model PUBLIC erm_executive erm_base PRIVATE erm_int8 erm_int8_file)

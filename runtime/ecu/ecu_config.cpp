@@ -2,13 +2,14 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <set>
 #include <sstream>
 #include <vector>
 
 #include "algorithms/bo/responder_factory.hpp"
+#include "drivers/file/input_file.hpp"
+#include "hal/base/message_text.hpp"
 
 namespace erm::ecu {
 namespace {
@@ -24,7 +25,7 @@ struct Parameter {
   std::function<std::string(const EcuConfig&)> get;
 };
 
-std::string quoted(std::string_view text) { return "'" + std::string(text) + "'"; }
+std::string quoted(std::string_view text) { return base::quote(text); }  // escaped, cut at 80 characters
 
 double parse_number(std::string_view text) {
   double value = 0.0;
@@ -180,6 +181,7 @@ void set_parameter(EcuConfig& config, std::string_view name, std::string_view va
 }
 
 void apply_config_text(EcuConfig& config, std::string_view text, const std::string& source) {
+  text = drivers::without_bom(text);  // else the first name reads "\u{feff}detector.ule"
   std::set<std::string, std::less<>> seen;
   std::size_t line_number = 0;
   while (!text.empty()) {
@@ -193,17 +195,30 @@ void apply_config_text(EcuConfig& config, std::string_view text, const std::stri
     const auto equals = line.find('=');
     if (equals == std::string_view::npos) throw ConfigError(where + ": expected 'name = value', got " + quoted(line));
     const std::string_view name = trim(line.substr(0, equals));
-    if (!seen.insert(std::string(name)).second) throw ConfigError(where + ": " + std::string(name) + ": given twice");
+    if (!seen.insert(std::string(name)).second) throw ConfigError(where + ": " + base::echo(name) + ": given twice");
     set_parameter(config, name, trim(line.substr(equals + 1)), where);
   }
 }
 
 void apply_config_file(EcuConfig& config, const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot read");
-  std::ostringstream text;
-  text << in.rdbuf();
-  apply_config_text(config, text.str(), path);
+  const auto text = drivers::read_input_file(path, kMaxConfigFileBytes, "a configuration file");
+  if (!text.ok()) throw ConfigError(text.error());
+  apply_config_text(config, text.value(), path);
+}
+
+void apply_assignments(EcuConfig& config, std::string_view list, const std::string& source) {
+  std::set<std::string, std::less<>> seen;
+  while (!list.empty()) {
+    const auto comma = list.find(',');
+    const std::string_view item = trim(list.substr(0, comma));
+    list = comma == std::string_view::npos ? std::string_view{} : list.substr(comma + 1);
+    if (item.empty()) continue;
+    const auto equals = item.find('=');
+    if (equals == std::string_view::npos) throw ConfigError(source + ": expected NAME=VALUE, got " + quoted(item));
+    const std::string_view name = trim(item.substr(0, equals));
+    if (!seen.insert(std::string(name)).second) throw ConfigError(source + ": " + base::echo(name) + ": given twice");
+    set_parameter(config, name, trim(item.substr(equals + 1)), source);
+  }
 }
 
 void validate(const EcuConfig& config) {

@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "algorithms/bo/gp_ucb_responder.hpp"
+#include "hal/types/time.hpp"
 #include "runtime/executive/supervisor_config.hpp"
 
 namespace erm::ecu {
@@ -32,7 +33,7 @@ struct EcuConfig {
     return c;
   }();
   bo::ResponderConfig bo{};
-  std::int64_t period_ms = 50;  // 20 Hz
+  std::int64_t period_ms = hal::kTickPeriod_ms;  // 20 Hz
   // Optional real-time set-up (drivers/rt): each step is reported, none is fatal.
   bool lock_memory = false;
   std::size_t prefault_stack_kib = 0;
@@ -51,7 +52,12 @@ void set_parameter(EcuConfig& config, std::string_view name, std::string_view va
 // Applies every `name = value` line of `text` (# starts a comment; blank lines are ignored;
 // a parameter given twice is an error). `source` names the text in errors.
 void apply_config_text(EcuConfig& config, std::string_view text, const std::string& source);
-void apply_config_file(EcuConfig& config, const std::string& path);  // also: cannot read
+// The file (at most kMaxConfigFileBytes; a directory or a device refused by name), as above.
+void apply_config_file(EcuConfig& config, const std::string& path);
+inline constexpr std::uint64_t kMaxConfigFileBytes = 1ull << 20;
+
+// Comma-separated NAME=VALUE items (erm-ecu's --set), a name given twice refused as in the file.
+void apply_assignments(EcuConfig& config, std::string_view list, const std::string& source);
 
 // Cross-field checks (the supervisor's and the responder's own validation, response length),
 // after every source has been applied. Throws ConfigError naming the parameter.

@@ -6,4 +6,3 @@ add_library(erm_executive STATIC supervisor_state.cpp tick_io.cpp supervisor_con
 erm_target_defaults(erm_executive)
 target_link_libraries(erm_executive PUBLIC erm_bo erm_detection erm_hal_ports erm_hal_types erm_base)
 
-add_subdirectory(telemetry_io)

@@ -45,7 +45,7 @@ struct LoopStats {
 
 class FixedRateLoop {
  public:
-  static constexpr hal::Duration kDefaultPeriod = std::chrono::milliseconds(50);
+  static constexpr hal::Duration kDefaultPeriod = hal::kTickPeriod;
 
   explicit FixedRateLoop(hal::Clock& clock, hal::Duration period = kDefaultPeriod) noexcept;
 

@@ -3,6 +3,8 @@
 // this interface, so the int8 VAE (the firmware's default), the float VAE (selectable) and the
 // tests' fakes are interchangeable -- one virtual call per tick, no std::function.
 
+#include <utility>
+
 #include "hal/base/status.hpp"
 #include "hal/types/image.hpp"
 
@@ -36,6 +38,22 @@ class VaeObservation final : public ObservationModel {
 
  private:
   Vae& vae_;
+};
+
+// A VAE and its adapter, owned together: what the model loaders hand out.
+template <class Vae>
+class OwnedVaeObservation final : public ObservationModel {
+ public:
+  // Builds the VAE in place from what its constructor takes (the model, or its parameters).
+  template <class Arg>
+  explicit OwnedVaeObservation(Arg&& arg) : vae_(std::forward<Arg>(arg)), adapter_(vae_) {}
+  base::Result<double> reconstruction_error(const hal::Image& frame) noexcept override {
+    return adapter_.reconstruction_error(frame);
+  }
+
+ private:
+  Vae vae_;
+  VaeObservation<Vae> adapter_;
 };
 
 using FloatVaeObservation = VaeObservation<vae::FloatVae>;  // include algorithms/vae/float_vae.hpp

@@ -5,36 +5,26 @@
 #include <span>
 
 #include "hal/base/crc32.hpp"
-#include "runtime/cli/input_file.hpp"
-#include "runtime/cli/number_file.hpp"
+#include "hal/base/little_endian.hpp"
+#include "runtime/host/cli/input_file.hpp"
+#include "runtime/host/cli/number_file.hpp"
 
 namespace erm::sim {
 namespace {
 
 using Header = std::array<std::uint8_t, kDatasetHeaderBytes>;
 
-// Little-endian field writers and readers: the file does not depend on the host's byte order.
+// Little-endian fields (hal/base/little_endian.hpp): the file does not depend on the host's byte order.
 template <class T>
 void put(std::uint8_t* at, T value) {
-  for (std::size_t i = 0; i < sizeof(T); ++i) at[i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(value) >> (8 * i));
+  base::store_le(value, at);
 }
 template <class T>
 T get(const std::uint8_t* at) {
-  std::uint64_t v = 0;
-  for (std::size_t i = 0; i < sizeof(T); ++i) v |= static_cast<std::uint64_t>(at[i]) << (8 * i);
-  return static_cast<T>(v);
+  return base::load_le<T>(at);
 }
-void put_float(std::uint8_t* at, float value) {
-  std::uint32_t bits = 0;
-  std::memcpy(&bits, &value, sizeof bits);
-  put(at, bits);
-}
-float get_float(const std::uint8_t* at) {
-  const auto bits = get<std::uint32_t>(at);
-  float value = 0.0f;
-  std::memcpy(&value, &bits, sizeof value);
-  return value;
-}
+void put_float(std::uint8_t* at, float value) { base::store_f32_le(value, at); }
+float get_float(const std::uint8_t* at) { return base::load_f32_le(at); }
 
 Header make_header(std::uint64_t frames, std::uint64_t seed, std::uint32_t records_crc) {
   Header h{};

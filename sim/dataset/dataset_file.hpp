@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "hal/types/image.hpp"
-#include "runtime/cli/atomic_output.hpp"
+#include "runtime/host/cli/atomic_output.hpp"
 
 namespace erm::sim {
 

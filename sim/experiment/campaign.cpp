@@ -7,13 +7,13 @@
 #include <stdexcept>
 #include <thread>
 
-#include "runtime/ecu/observation_loader.hpp"
+#include "runtime/host/model_io/observation_loader.hpp"
 
 namespace erm::sim {
 
 int replications_of(const CampaignConfig& config, const Scenario& scenario) {
   if (config.replications > 0) return config.replications;
-  return config.speed_kmh > 25.0 ? scenario.paper.replications_30kmh : scenario.paper.replications_20kmh;
+  return config.test == PaperTest::test2 ? scenario.paper.replications_30kmh : scenario.paper.replications_20kmh;
 }
 
 RunSpec run_spec(const CampaignConfig& config, const Scenario& scenario, const std::string& responder, int replication) {
@@ -21,8 +21,8 @@ RunSpec run_spec(const CampaignConfig& config, const Scenario& scenario, const s
   spec.scenario = &scenario;
   spec.seed = config.seed;
   spec.replication = static_cast<std::uint32_t>(replication);
-  spec.target_speed_kmh = config.speed_kmh;
-  spec.trigger = config.speed_kmh > 25.0 ? TriggerMode::manual : TriggerMode::detector;
+  spec.target_speed_kmh = target_speed_kmh(config.test);
+  spec.trigger = manual_trigger(config.test) ? TriggerMode::manual : TriggerMode::detector;
   if (spec.trigger == TriggerMode::detector) {
     const auto it = config.ule.find(scenario.location);
     if (it == config.ule.end())
@@ -53,7 +53,7 @@ std::vector<RunRecord> run_campaign(const CampaignConfig& config, const std::fun
   std::string failure;
   auto worker = [&] {
     try {
-      auto model = ecu::load_observation_model(config.model_path);
+      auto model = model_io::load_observation_model(config.model_path);
       for (std::size_t k = next++; k < specs.size() && !failed; k = next++) {
         records[k] = run_closed_loop(specs[k], *model);
         ++done;

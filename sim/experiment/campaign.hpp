@@ -9,13 +9,14 @@
 #include <vector>
 
 #include "sim/experiment/closed_loop.hpp"
+#include "sim/scenario/paper_test.hpp"
 
 namespace erm::sim {
 
 struct CampaignConfig {
   std::vector<Scenario> scenarios;
   std::vector<std::string> responders;  // e.g. bo, random, none
-  double speed_kmh = 20.0;              // 20: Test 1 (detector trigger); 30: Test 2 (manual)
+  PaperTest test = PaperTest::test1;    // and with it the speed and the trigger
   int replications = 0;                 // per scenario and responder; 0 = the paper's (Table D2)
   std::uint64_t seed = 1;
   unsigned jobs = 2;

@@ -31,7 +31,7 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   executive::Supervisor supervisor(model, *responder);
   executive::SupervisorConfig config;
   // Test 2 never uses the detector: a threshold no extrapolation reaches.
-  config.detector.ule = spec.trigger == TriggerMode::detector ? spec.ule : 1e12;
+  config.detector.ule = spec.trigger == TriggerMode::detector ? spec.ule : detection::kUleNeverFires;
   config.recovery_ticks = 1;
   config.arming = spec.arming;
   if (supervisor.configure(config) != base::Status::ok) throw std::runtime_error("invalid supervisor configuration");
@@ -52,7 +52,7 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   std::uint32_t response_ticks = 0, monitor_ticks = 0;
   while (!episode.done()) {
     // Lockstep: simulated time, the frame and the policy's command both fresh every tick.
-    const hal::TimePoint now{std::chrono::duration_cast<hal::Duration>(std::chrono::milliseconds(50) * episode.tick())};
+    const hal::TimePoint now{hal::kTickPeriod * episode.tick()};
     frame->timestamp = now;
     executive::TickInputs in;
     in.now = now;

@@ -30,7 +30,7 @@
 
 namespace erm::sim {
 
-// e_t of a camera frame: the float or the int8 VAE (runtime/ecu/observation_loader.hpp), or a test's fake.
+// e_t of a camera frame: the float or the int8 VAE (runtime/host/model_io/observation_loader.hpp), or a test's fake.
 using ErrorModel = executive::ObservationModel;
 
 enum class TriggerMode : std::uint8_t { detector, manual };

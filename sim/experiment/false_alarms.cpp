@@ -3,7 +3,7 @@
 #include <iomanip>
 #include <map>
 
-#include "runtime/cli/summary_stats.hpp"
+#include "runtime/host/cli/summary_stats.hpp"
 
 namespace erm::sim {
 namespace {

@@ -8,8 +8,8 @@
 #include <utility>
 
 #include "algorithms/bo/responder_factory.hpp"
-#include "runtime/cli/png_io.hpp"
-#include "runtime/cli/summary_stats.hpp"
+#include "runtime/host/cli/png_io.hpp"
+#include "runtime/host/cli/summary_stats.hpp"
 
 namespace erm::sim {
 namespace {

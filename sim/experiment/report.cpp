@@ -8,10 +8,10 @@
 #include <sstream>
 #include <utility>
 
-#include "runtime/cli/chart.hpp"
-#include "runtime/cli/json_writer.hpp"
-#include "runtime/cli/png_io.hpp"
-#include "runtime/cli/summary_stats.hpp"
+#include "runtime/host/cli/chart.hpp"
+#include "runtime/host/cli/json_writer.hpp"
+#include "runtime/host/cli/png_io.hpp"
+#include "runtime/host/cli/summary_stats.hpp"
 #include "sim/experiment/objective_map.hpp"
 
 namespace erm::sim {
@@ -43,7 +43,7 @@ std::pair<double, double> tick_us_medians(const std::vector<RunRecord>& records,
 // The paper's Table 1 for scenario i of this test: BO+GP's or random's success %.
 double paper_success_pct(const CampaignConfig& config, std::size_t i, bool bo) {
   const PaperDefaults& p = config.scenarios[i].paper;
-  if (config.speed_kmh > 25.0) return bo ? p.bo_30kmh_pct : p.random_30kmh_pct;
+  if (manual_trigger(config.test)) return bo ? p.bo_30kmh_pct : p.random_30kmh_pct;
   return bo ? p.bo_20kmh_pct : p.random_20kmh_pct;
 }
 
@@ -238,8 +238,8 @@ CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRec
 
 void print_table(std::ostream& out, const CampaignConfig& config, const CampaignSummary& s,
                  const std::vector<RunRecord>& records) {
-  out << "Success % (Wilson 95 % interval), " << config.speed_kmh << " km/h, "
-      << (config.speed_kmh > 25.0 ? "manual trigger" : "detector trigger") << "\n";
+  out << "Success % (Wilson 95 % interval), " << target_speed_kmh(config.test) << " km/h, "
+      << (manual_trigger(config.test) ? "manual trigger" : "detector trigger") << "\n";
   out << std::left << std::setw(10) << "scenario";
   for (const auto& r : s.responders) out << std::setw(22) << r;
   out << "paper: BO+GP  random\n";
@@ -279,7 +279,7 @@ void print_table(std::ostream& out, const CampaignConfig& config, const Campaign
         << e.hit_obstacle << " hit the obstacle, " << e.hit_other << " hit something else";
     if (e.elapsed > 0) out << ", " << e.elapsed << " time elapsed";
     out << "\n";
-    if (config.speed_kmh > 25.0) continue;
+    if (manual_trigger(config.test)) continue;
     const TriggerShares t = trigger_shares(records, r);
     out << "  first triggers by bumper gap: " << t.close << " < 4 m, " << t.target << " 4-20 m, " << t.far
         << " >= 20 m, " << t.none << " none\n";
@@ -320,7 +320,7 @@ void write_markdown(std::ostream& out, const CampaignConfig& config, const Campa
   const double n = std::max<double>(1.0, static_cast<double>(s.scenario_ids.size()));
   out << " **" << paper_sum[0] / n << "** | **" << paper_sum[1] / n << "** |";
   out << "\n\n";
-  const char* trigger = config.speed_kmh > 25.0 ? "manual" : "detector";
+  const char* trigger = manual_trigger(config.test) ? "manual" : "detector";
   for (const auto& r : s.responders) {
     const auto centre = cli::summarize(trigger_distances(records, r, false));
     const auto gap = cli::summarize(trigger_distances(records, r, true));
@@ -337,7 +337,7 @@ void write_markdown(std::ostream& out, const CampaignConfig& config, const Campa
   out << "\n";
   write_early_rate_table(out, s, records);
   if (!s.obstacle_shares.empty()) write_obstacle_share_table(out, s);
-  if (config.speed_kmh > 25.0) return;  // a manual trigger comes at one place for every run
+  if (manual_trigger(config.test)) return;  // a manual trigger comes at one place for every run
   out << "\n";
   write_gap_table(out, s.responders, records);
 }
@@ -345,8 +345,8 @@ void write_markdown(std::ostream& out, const CampaignConfig& config, const Campa
 void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSummary& s,
                 const std::vector<RunRecord>& records, double wall_s) {
   cli::JsonWriter json(os);
-  json.begin_object().field("format", "erm-campaign/1").field("speed_kmh", config.speed_kmh)
-      .field("trigger", config.speed_kmh > 25.0 ? "manual" : "detector").field("seed", config.seed)
+  json.begin_object().field("format", "erm-campaign/1").field("test", to_string(config.test)).field("speed_kmh", target_speed_kmh(config.test))
+      .field("trigger", manual_trigger(config.test) ? "manual" : "detector").field("seed", config.seed)
       .field("model", config.model_path).field("wall_s", wall_s)
       .field("manual_trigger_distance_m", config.manual_trigger_distance_m)
       .field("end_rule", config.end_rule.passing_ends ? "paper" : "first-campaign");

@@ -1,8 +1,8 @@
 #include "sim/experiment/thresholds.hpp"
 
 #include "hal/types/image.hpp"
-#include "runtime/cli/json_value.hpp"
-#include "runtime/cli/message_text.hpp"
+#include "runtime/host/cli/json_value.hpp"
+#include "runtime/host/cli/message_text.hpp"
 
 namespace erm::sim {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "runtime/cli/png_io.hpp"
+#include "runtime/host/cli/png_io.hpp"
 #include "sim/episode/episode_setup.hpp"
 #include "sim/world/town_map.hpp"
 

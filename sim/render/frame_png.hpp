@@ -2,7 +2,7 @@
 // A camera frame as a PNG-ready image for the host tools (scale it up with cli::scale_nearest).
 
 #include "hal/types/image.hpp"
-#include "runtime/cli/png_io.hpp"
+#include "runtime/host/cli/png_io.hpp"
 
 namespace erm::sim {
 

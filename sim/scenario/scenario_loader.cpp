@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <map>
 
-#include "runtime/cli/json_value.hpp"
+#include "runtime/host/cli/json_value.hpp"
 
 namespace erm::sim {
 namespace {

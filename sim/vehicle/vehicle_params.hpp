@@ -6,10 +6,12 @@
 // Rajamani, "Vehicle Dynamics and Control", chapter 2. Values below are typical values for the
 // class, not the data of one car; where a figure is derived, the comment shows how.
 
+#include "hal/types/time.hpp"
+
 namespace erm::sim {
 
-// The control rate of the whole system (20 Hz, README): one VehicleModel::step per tick.
-inline constexpr double kControlPeriod_s = 0.05;
+// The control rate of the whole system (hal::kTickPeriod, 20 Hz): one VehicleModel::step per tick.
+inline constexpr double kControlPeriod_s = hal::to_seconds(hal::kTickPeriod);
 
 struct VehicleParams {
   // --- Geometry ---------------------------------------------------------------------------

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "algorithms/bo/gp_ucb_responder.hpp"
-#include "runtime/cli/args.hpp"
+#include "runtime/host/cli/args.hpp"
 #include "tests/bench/commands.hpp"
 #include "tests/bench/report.hpp"
 #include "tests/support/acquisition_reference.hpp"

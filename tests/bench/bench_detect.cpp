@@ -6,7 +6,7 @@
 #include <random>
 
 #include "algorithms/detection/emergency_detector.hpp"
-#include "runtime/cli/args.hpp"
+#include "runtime/host/cli/args.hpp"
 #include "tests/bench/commands.hpp"
 #include "tests/bench/report.hpp"
 #include "tests/bench/timing.hpp"

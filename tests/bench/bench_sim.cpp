@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "hal/types/image.hpp"
-#include "runtime/cli/args.hpp"
+#include "runtime/host/cli/args.hpp"
 #include "sim/autopilot/autopilot.hpp"
 #include "sim/episode/episode.hpp"
 #include "sim/render/camera.hpp"

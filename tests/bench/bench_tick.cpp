@@ -11,7 +11,7 @@
 #include "algorithms/int8/quantizer.hpp"
 #include "algorithms/vae/parameters.hpp"
 #include "hal/base/split_mix.hpp"
-#include "runtime/cli/args.hpp"
+#include "runtime/host/cli/args.hpp"
 #include "runtime/executive/supervisor.hpp"
 #include "tests/bench/commands.hpp"
 #include "tests/bench/report.hpp"
@@ -42,7 +42,7 @@ int tick_bench(int argc, const char* const* argv) {
   auto responder = std::make_unique<bo::GpUcbResponder>();
   auto supervisor = std::make_unique<executive::Supervisor>(observation, *responder);
   executive::SupervisorConfig config;
-  config.detector.ule = 1e12;  // responses by the manual trigger only
+  config.detector.ule = detection::kUleNeverFires;  // responses by the manual trigger only
   config.recovery_ticks = 1;
   (void)supervisor->configure(config);
 

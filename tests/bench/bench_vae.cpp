@@ -15,7 +15,7 @@
 #include "algorithms/vae/parameters.hpp"
 #include "algorithms/vae/vae_trainer.hpp"
 #include "hal/base/split_mix.hpp"
-#include "runtime/cli/args.hpp"
+#include "runtime/host/cli/args.hpp"
 #include "tests/bench/commands.hpp"
 #include "tests/bench/report.hpp"
 #include "tests/bench/timing.hpp"

@@ -1,7 +1,7 @@
 // erm-bench: every timing benchmark of the project behind one executable. Timing lives here,
 // never in pass/fail tests: these machines are shared and noisy.
 
-#include "runtime/cli/subcommands.hpp"
+#include "runtime/host/cli/subcommands.hpp"
 #include "tests/bench/commands.hpp"
 
 int main(int argc, char** argv) {

@@ -3,7 +3,7 @@
 #include <iomanip>
 #include <iostream>
 
-#include "runtime/cli/json_writer.hpp"
+#include "runtime/host/cli/json_writer.hpp"
 
 namespace erm::bench {
 

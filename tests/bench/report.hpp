@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "runtime/cli/summary_stats.hpp"
+#include "runtime/host/cli/summary_stats.hpp"
 
 namespace erm::bench {
 

@@ -9,3 +9,5 @@ add_test(NAME cli_erm_model_vae COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_erm_mod
 set_tests_properties(cli_erm_model_vae PROPERTIES LABELS "integration")
 add_test(NAME cli_erm_ecu COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_erm_ecu.sh $<TARGET_FILE_DIR:erm-ecu> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_erm_ecu PROPERTIES LABELS "integration")
+add_test(NAME cli_erm_sim_ecu COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_erm_sim_ecu.sh $<TARGET_FILE_DIR:erm-sim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_erm_sim_ecu PROPERTIES LABELS "integration")

@@ -109,7 +109,7 @@ expect_error 2 'first-action: expected neutral, policy or random' -- "$sim_bin" 
   --model "$work/m.ermq" --thresholds "$work/thresholds.json" --first-action fly
 expect_error 2 'responders: unknown responder .fly.' -- "$sim_bin" experiment --suite "$work/one" \
   --model "$work/m.ermq" --thresholds "$work/thresholds.json" --responders bo,fly
-expect_error 2 'speed: must be 20 or 30, got 25' -- "$sim_bin" experiment --suite "$work/one" --speed 25
+expect_error 2 "speed: must be 20 .Test 1. or 30 .Test 2., got '25'" -- "$sim_bin" experiment --suite "$work/one" --speed 25
 expect_error 2 "end-rule: expected paper or first-campaign, got 'late'" -- "$sim_bin" experiment --suite "$work/one" \
   --model "$work/m.ermq" --thresholds "$work/thresholds.json" --end-rule late
 expect_error 2 "hold-ticks: expected an integer in \\[1, 30\\], got '0'" -- "$sim_bin" experiment --suite "$work/one" \

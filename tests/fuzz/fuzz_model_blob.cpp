@@ -124,9 +124,9 @@ void check(std::span<const std::uint8_t> blob) {
   const auto r = erm::int8::parse_model(blob);
   if (r.ok() == !r.error().empty()) std::abort();  // exactly one of model and reason
   if (r.ok()) {
-    const auto again = erm::int8::serialize_model(r.model());
+    const auto again = erm::int8::serialize_model(r.value());
     if (again.size() != blob.size() || !std::equal(again.begin(), again.end(), blob.begin())) std::abort();
-    if (!erm::int8::validate_model(r.model()).empty()) std::abort();
+    if (!erm::int8::validate_model(r.value()).empty()) std::abort();
   }
 }
 

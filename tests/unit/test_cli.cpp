@@ -5,10 +5,10 @@
 #include <limits>
 #include <sstream>
 
-#include "runtime/cli/args.hpp"
-#include "runtime/cli/json_writer.hpp"
-#include "runtime/cli/number_file.hpp"
-#include "runtime/cli/summary_stats.hpp"
+#include "runtime/host/cli/args.hpp"
+#include "runtime/host/cli/json_writer.hpp"
+#include "runtime/host/cli/number_file.hpp"
+#include "runtime/host/cli/summary_stats.hpp"
 
 using namespace erm::cli;
 

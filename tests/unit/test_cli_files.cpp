@@ -16,10 +16,10 @@
 #include <string>
 #include <thread>
 
-#include "runtime/cli/atomic_output.hpp"
-#include "runtime/cli/input_file.hpp"
-#include "runtime/cli/message_text.hpp"
-#include "runtime/cli/number_file.hpp"
+#include "runtime/host/cli/atomic_output.hpp"
+#include "runtime/host/cli/input_file.hpp"
+#include "runtime/host/cli/message_text.hpp"
+#include "runtime/host/cli/number_file.hpp"
 
 using namespace erm::cli;
 namespace fs = std::filesystem;

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <string>
 
-#include "runtime/cli/number_file.hpp"
+#include "runtime/host/cli/number_file.hpp"
 #include "sim/dataset/dataset_file.hpp"
 
 using erm::sim::DatasetWriter;

@@ -16,7 +16,7 @@
 #include "drivers/clock/simulated_clock.hpp"
 #include "runtime/codec/messages.hpp"
 #include "runtime/ecu/ecu.hpp"
-#include "runtime/ecu/observation_loader.hpp"
+#include "runtime/host/model_io/observation_loader.hpp"
 #include "sim/experiment/closed_loop.hpp"
 #include "sim/experiment/thresholds.hpp"
 #include "sim/plant/vehicle_plant.hpp"
@@ -39,7 +39,7 @@ double ule_location_a() {
 }
 
 executive::ObservationModel& shipped_model() {
-  static const auto model = ecu::load_observation_model(ERM_MODEL_PATH);
+  static const auto model = model_io::load_observation_model(ERM_MODEL_PATH);
   return *model;
 }
 
@@ -80,7 +80,7 @@ struct Rig {
         plant(std::make_unique<sim::VehiclePlant>(*world, wire, manual_distance_m)),
         node(std::make_unique<ecu::Ecu>(shipped_model(), *responder, camera, bus.node_a(), clock)) {
     executive::SupervisorConfig config;
-    config.detector.ule = manual_distance_m >= 0.0 ? 1e12 : ule_location_a();
+    config.detector.ule = manual_distance_m >= 0.0 ? detection::kUleNeverFires : ule_location_a();
     config.recovery_ticks = 1;  // as the experiments: monitoring from the first healthy tick
     REQUIRE(node->configure(config) == base::Status::ok);
     outputs.reserve(2000);

@@ -16,10 +16,10 @@
 #include "drivers/clock/posix_clock.hpp"
 #include "drivers/clock/simulated_clock.hpp"
 #include "drivers/rt/rt_setup.hpp"
-#include "runtime/cli/json_value.hpp"
+#include "runtime/host/cli/json_value.hpp"
 #include "runtime/executive/fixed_rate_loop.hpp"
 #include "runtime/executive/supervisor.hpp"
-#include "runtime/executive/telemetry_io/telemetry_writer.hpp"
+#include "runtime/host/telemetry_io/telemetry_writer.hpp"
 
 using namespace erm;
 using namespace erm::executive;

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <vector>
 
-#include "runtime/cli/png_io.hpp"
+#include "runtime/host/cli/png_io.hpp"
 #include "sim/experiment/campaign.hpp"
 #include "sim/experiment/closed_loop.hpp"
 #include "sim/experiment/objective_map.hpp"
@@ -78,7 +78,7 @@ TEST_CASE("report: successes by the bumper gap at the first trigger, and how the
       run(true, 1.9, false, "collision", "obstacle"), run(true, 2.0, true, "stopped"), run(true, 7.9, false, "held_up"),
       run(true, 25.0, true, "passed"), run(false, 0.0, false, "collision", "building")};
   const auto markdown = [&](double speed_kmh) {
-    config.speed_kmh = speed_kmh;
+    config.test = *sim::test_at_speed_kmh(speed_kmh);
     std::ostringstream out;
     sim::write_markdown(out, config, sim::summarise(config, records), records);
     return out.str();
@@ -103,7 +103,7 @@ TEST_CASE("report: the error-rate early in the response, by outcome", "[experime
   sim::CampaignConfig config;
   config.scenarios = {scenario(1)};
   config.responders = {"hold"};
-  config.speed_kmh = 30.0;
+  config.test = sim::PaperTest::test2;
   const auto run = [](bool success, std::vector<double> errors) {
     sim::RunRecord r;
     r.scenario_id = 1;
@@ -136,7 +136,7 @@ TEST_CASE("objective study: the held actions, their success and early rate, the 
   sim::CampaignConfig config;
   config.scenarios = {scenario(1)};
   config.responders = {"bo", "hold:0:0.5", "hold:0.5:0", "hold:1:1"};
-  config.speed_kmh = 30.0;
+  config.test = sim::PaperTest::test2;
   const auto run = [](const char* responder, bool success, double rate) {
     sim::RunRecord r;
     r.scenario_id = 1;
@@ -173,7 +173,7 @@ TEST_CASE("objective study: held actions against the pick in the same draws", "[
   sim::CampaignConfig config;
   config.scenarios = {scenario(1)};
   config.responders = {"hold:0:0.5", "hold:0:0"};
-  config.speed_kmh = 30.0;
+  config.test = sim::PaperTest::test2;
   const auto run = [](const char* responder, std::uint32_t replication, bool success, double rate) {
     sim::RunRecord r;
     r.scenario_id = 1;
@@ -217,7 +217,7 @@ TEST_CASE("objective study: the obstacle's share of the early rate, paired run b
   sim::CampaignConfig config;
   config.scenarios = {scenario(1)};
   config.responders = {"hold:0:0.5", "hold:0:0"};
-  config.speed_kmh = 30.0;
+  config.test = sim::PaperTest::test2;
   const auto run = [](const char* responder, std::uint32_t replication, double rate) {
     sim::RunRecord r;
     r.scenario_id = 1;

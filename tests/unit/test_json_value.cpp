@@ -6,9 +6,9 @@
 #include <sstream>
 #include <string>
 
-#include "runtime/cli/input_file.hpp"
-#include "runtime/cli/json_value.hpp"
-#include "runtime/cli/json_writer.hpp"
+#include "runtime/host/cli/input_file.hpp"
+#include "runtime/host/cli/json_value.hpp"
+#include "runtime/host/cli/json_writer.hpp"
 
 using namespace erm::cli;
 

@@ -113,8 +113,8 @@ TEST_CASE("model blob: a valid model round-trips exactly") {
   INFO(r.error());
   REQUIRE(r.ok());
   REQUIRE(r.error().empty());
-  REQUIRE(same_model(r.model(), base_model()));
-  REQUIRE(serialize_model(r.model()) == blob);
+  REQUIRE(same_model(r.value(), base_model()));
+  REQUIRE(serialize_model(r.value()) == blob);
   // Another seed: another blob, also exact.
   const Int8Model other = testing::random_valid_model(7);
   const Blob other_blob = serialize_model(other);
@@ -205,7 +205,7 @@ TEST_CASE("model blob: with the CRC recomputed, a flip is refused by meaning or 
     if (at < kBlobParamsOffset) REQUIRE(starts_with(r.error(), "architecture mismatch: "));
     if (r.ok()) {
       ++accepted;  // a value still in range (a weight, a scale's mantissa, a bias...)
-      REQUIRE(serialize_model(r.model()) == blob);
+      REQUIRE(serialize_model(r.value()) == blob);
     } else {
       ++refused;
     }

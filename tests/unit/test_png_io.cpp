@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "runtime/cli/number_file.hpp"
-#include "runtime/cli/png_io.hpp"
+#include "runtime/host/cli/number_file.hpp"
+#include "runtime/host/cli/png_io.hpp"
 
 using namespace erm::cli;
 

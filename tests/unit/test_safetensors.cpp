@@ -7,11 +7,13 @@
 #include <string>
 #include <vector>
 
-#include "runtime/cli/number_file.hpp"
-#include "runtime/model_io/little_endian.hpp"
-#include "runtime/model_io/safetensors.hpp"
+#include "runtime/host/cli/tool_main.hpp"
+#include "runtime/host/cli/number_file.hpp"
+#include "hal/base/little_endian.hpp"
+#include "runtime/host/model_io/safetensors.hpp"
 
 using namespace erm::model_io;
+using namespace erm::base;
 using Bytes = std::vector<std::uint8_t>;
 
 namespace {
@@ -477,8 +479,8 @@ TEST_CASE("safetensors: f32_tensor names the tensor, the expected and the actual
                Catch::Equals("vae.safetensors: tensor 'step': expected F32 [], got I64 []"));
   REQUIRE_THAT(f32_tensor(f, "decoder.weight", {2}).error(),
                Catch::Equals("vae.safetensors: tensor 'decoder.weight': missing (expected F32 [2])"));
-  // value() on a failure throws the message, for host tools' one-line errors.
-  REQUIRE_THROWS_MATCHES(f32_tensor(f, "step", {}).value(), erm::cli::InputError,
+  // cli::value_or_throw turns a failure into the host tools' one-line error.
+  REQUIRE_THROWS_MATCHES(erm::cli::value_or_throw(f32_tensor(f, "step", {})), erm::cli::InputError,
                          Catch::Message("vae.safetensors: tensor 'step': expected F32 [], got I64 []"));
 }
 

@@ -11,7 +11,7 @@
 #include <variant>
 #include <vector>
 
-#include "runtime/cli/number_file.hpp"  // InputError
+#include "runtime/host/cli/number_file.hpp"  // InputError
 #include "sim/render/lighting.hpp"
 #include "sim/scenario/scenario.hpp"
 

@@ -10,7 +10,7 @@
 #include <map>
 #include <string>
 
-#include "runtime/cli/number_file.hpp"
+#include "runtime/host/cli/number_file.hpp"
 #include "sim/experiment/thresholds.hpp"
 
 using erm::sim::read_threshold;

@@ -13,7 +13,7 @@
 
 #include "algorithms/vae/parameters.hpp"
 #include "algorithms/vae/vae_architecture.hpp"
-#include "runtime/model_io/vae_file.hpp"
+#include "runtime/host/model_io/vae_file.hpp"
 
 using namespace erm;
 
@@ -68,7 +68,7 @@ std::string write_port_file(const char* file, std::size_t skip = SIZE_MAX, const
     views.push_back({(t == skip && rename) ? rename : kPortStateDict[t].name, model_io::Dtype::f32, shape, bytes.back()});
   }
   const std::string path = temp_path(file);
-  model_io::write_safetensors(path, views, {{"format", "pt"}}).value();
+  REQUIRE(model_io::write_safetensors(path, views, {{"format", "pt"}}).ok());
   return path;
 }
 

@@ -10,5 +10,6 @@ int dataset_command(int argc, const char* const* argv);        // nominal drivin
 int plot_command(int argc, const char* const* argv);           // one run drawn from above
 int error_profile_command(int argc, const char* const* argv);  // the VAE's e_t along the nine approaches
 int experiment_command(int argc, const char* const* argv);     // the paper's campaign, Table 1
+int ecu_command(int argc, const char* const* argv);            // the firmware node and the vehicle in one process
 
 }  // namespace erm::sim_tool

@@ -5,9 +5,9 @@
 #include <iostream>
 #include <string>
 
-#include "runtime/cli/args.hpp"
-#include "runtime/cli/progress_bar.hpp"
-#include "runtime/cli/png_io.hpp"
+#include "runtime/host/cli/args.hpp"
+#include "runtime/host/cli/progress_bar.hpp"
+#include "runtime/host/cli/png_io.hpp"
 #include "sim/render/frame_png.hpp"
 #include "sim/tools/erm_sim/approach.hpp"
 #include "sim/tools/erm_sim/commands.hpp"

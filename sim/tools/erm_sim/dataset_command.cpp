@@ -20,9 +20,9 @@
 #include <numbers>
 
 #include "hal/base/split_mix.hpp"
-#include "runtime/cli/args.hpp"
-#include "runtime/cli/message_text.hpp"
-#include "runtime/cli/progress_bar.hpp"
+#include "runtime/host/cli/args.hpp"
+#include "runtime/host/cli/message_text.hpp"
+#include "runtime/host/cli/progress_bar.hpp"
 #include "sim/autopilot/autopilot.hpp"
 #include "sim/dataset/dataset_file.hpp"
 #include "sim/episode/episode.hpp"

@@ -36,16 +36,17 @@
 #include "algorithms/detection/emergency_detector.hpp"
 #include "algorithms/int8/int8_vae.hpp"
 #include "algorithms/vae/float_vae.hpp"
-#include "runtime/cli/args.hpp"
-#include "runtime/cli/atomic_output.hpp"
-#include "runtime/cli/chart.hpp"
-#include "runtime/cli/json_value.hpp"
-#include "runtime/cli/json_writer.hpp"
-#include "runtime/cli/number_file.hpp"
-#include "runtime/cli/progress_bar.hpp"
-#include "runtime/cli/summary_stats.hpp"
+#include "runtime/host/cli/tool_main.hpp"
+#include "runtime/host/cli/args.hpp"
+#include "runtime/host/cli/atomic_output.hpp"
+#include "runtime/host/cli/chart.hpp"
+#include "runtime/host/cli/json_value.hpp"
+#include "runtime/host/cli/json_writer.hpp"
+#include "runtime/host/cli/number_file.hpp"
+#include "runtime/host/cli/progress_bar.hpp"
+#include "runtime/host/cli/summary_stats.hpp"
 #include "runtime/model_io/int8_file.hpp"
-#include "runtime/model_io/vae_file.hpp"
+#include "runtime/host/model_io/vae_file.hpp"
 #include "sim/autopilot/autopilot.hpp"
 #include "sim/episode/episode.hpp"
 #include "sim/render/frame_detail.hpp"
@@ -308,9 +309,9 @@ int error_profile_command(int argc, const char* const* argv) {
   const auto ule = args.given("thresholds") ? sim::read_thresholds(args.get("thresholds")) : std::map<char, double>{};
 
   const auto suite = sim::load_suite(args.get("scenarios"));
-  auto model = std::make_unique<vae::FloatVae>(model_io::read_vae(args.get("model")).value().parameters);
+  auto model = std::make_unique<vae::FloatVae>(cli::value_or_throw(model_io::read_vae(args.get("model"))).parameters);
   std::unique_ptr<int8::Int8Vae> int8_model;
-  if (args.given("int8")) int8_model = std::make_unique<int8::Int8Vae>(model_io::read_int8_model(args.get("int8")).value());
+  if (args.given("int8")) int8_model = std::make_unique<int8::Int8Vae>(cli::value_or_throw(model_io::read_int8_model(args.get("int8"))));
   double yaw_offset_deg = 0.0;
   if (args.given("yaw-offset")) {
     yaw_offset_deg = args.get_double("yaw-offset");

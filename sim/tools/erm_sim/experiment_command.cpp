@@ -7,11 +7,12 @@
 #include <iostream>
 
 #include "algorithms/bo/responder_factory.hpp"
-#include "runtime/cli/args.hpp"
-#include "runtime/cli/atomic_output.hpp"
-#include "runtime/ecu/observation_loader.hpp"
-#include "runtime/cli/number_file.hpp"
-#include "runtime/cli/progress_bar.hpp"
+#include "runtime/host/cli/args.hpp"
+#include "runtime/host/cli/atomic_output.hpp"
+#include "runtime/host/cli/message_text.hpp"
+#include "runtime/host/model_io/observation_loader.hpp"
+#include "runtime/host/cli/number_file.hpp"
+#include "runtime/host/cli/progress_bar.hpp"
 #include "sim/experiment/campaign.hpp"
 #include "sim/experiment/closed_loop.hpp"
 #include "sim/experiment/objective_map.hpp"
@@ -28,7 +29,7 @@ namespace {
 // draws them from above: DIR/topdown_s<ID>_<responder>_r<R>.png.
 void write_plots(const std::string& dir, const sim::CampaignConfig& config) {
   cli::prepare_output_directory(dir);
-  const auto model = ecu::load_observation_model(config.model_path);
+  const auto model = model_io::load_observation_model(config.model_path);
   const sim::Scenario& scenario = config.scenarios.front();
   for (const auto& responder : config.responders)
     for (int r = 0; r < std::min(2, sim::replications_of(config, scenario)); ++r) {
@@ -116,14 +117,14 @@ int experiment_command(int argc, const char* const* argv) {
   sim::CampaignConfig config;
   const std::string suite = args.get("suite") == "paper" ? "sim/scenarios" : args.get("suite");
   config.scenarios = sim::load_suite(suite);
-  config.speed_kmh = args.get_double("speed");
-  if (config.speed_kmh != 20.0 && config.speed_kmh != 30.0)
-    throw cli::UsageError("--speed: must be 20 or 30, got " + args.get("speed"));
+  const auto test = sim::test_at_speed_kmh(args.get_double("speed"));
+  if (!test) throw cli::UsageError("--speed: must be 20 (Test 1) or 30 (Test 2), got " + cli::quote(args.get("speed")));
+  config.test = *test;
   config.replications = static_cast<int>(args.get_int("reps", 0, 100'000));
   config.responders = cli::split_list(args.get("responders"));
   const bool false_alarm_study = args.given("false-alarms");
   if (false_alarm_study) {
-    if (config.speed_kmh != 20.0) throw cli::UsageError("--false-alarms: needs --speed 20 (the detector triggers)");
+    if (config.test != sim::PaperTest::test1) throw cli::UsageError("--false-alarms: needs --speed 20 (the detector triggers)");
     if (args.given("responders")) throw cli::UsageError("--false-alarms: drives without a response; drop --responders");
     config.responders = {"none"};
     config.camera_sees_obstacle = false;
@@ -154,7 +155,7 @@ int experiment_command(int argc, const char* const* argv) {
     throw cli::UsageError(std::string("--first-action/--length-scale/--smoothing-window/--hold-ticks: ") + problem);
   if (args.given("manual-distance")) {
     config.manual_trigger_distance_m = args.get_double("manual-distance");
-    if (config.speed_kmh != 30.0 || !(config.manual_trigger_distance_m > 0.0 && config.manual_trigger_distance_m <= 60.0))
+    if (config.test != sim::PaperTest::test2 || !(config.manual_trigger_distance_m > 0.0 && config.manual_trigger_distance_m <= 60.0))
       throw cli::UsageError("--manual-distance: needs --speed 30 and a distance in (0, 60] m, got " + args.get("manual-distance"));
   }
   if (args.get("end-rule") == "first-campaign") config.end_rule = sim::EndRule::first_campaign();
@@ -168,11 +169,11 @@ int experiment_command(int argc, const char* const* argv) {
   else if (args.get("actuators") != "typical")
     throw cli::UsageError("--actuators: expected typical or instant, got '" + args.get("actuators") + "'");
   const bool obstacle_share = args.given("obstacle-share");
-  if (obstacle_share && config.speed_kmh != 30.0)
+  if (obstacle_share && config.test != sim::PaperTest::test2)
     throw cli::UsageError("--obstacle-share: needs --speed 30 (a manual trigger, the same with and without the obstacle)");
   if (args.given("obstacle-share-map") && !obstacle_share)
     throw cli::UsageError("--obstacle-share-map: needs --obstacle-share");
-  if (config.speed_kmh == 20.0) config.ule = sim::read_thresholds(args.get("thresholds"), args.get("ule-key"));
+  if (config.test == sim::PaperTest::test1) config.ule = sim::read_thresholds(args.get("thresholds"), args.get("ule-key"));
 
   std::size_t total = 0;
   for (const auto& s : config.scenarios) total += static_cast<std::size_t>(sim::replications_of(config, s)) * config.responders.size();

@@ -1,6 +1,6 @@
 // erm-sim: renders, runs and pictures the simulator's scenarios.
 
-#include "runtime/cli/subcommands.hpp"
+#include "runtime/host/cli/subcommands.hpp"
 #include "sim/tools/erm_sim/commands.hpp"
 
 int main(int argc, char** argv) {
@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
       {"plot", erm::sim_tool::plot_command, "one run drawn from above (road, obstacle, path by driver) -> PNG"},
       {"error-profile", erm::sim_tool::error_profile_command, "the VAE's e_t along every approach, with and without the obstacle"},
       {"experiment", erm::sim_tool::experiment_command, "the paper's campaign for one test speed: Table 1"},
+      {"ecu", erm::sim_tool::ecu_command, "erm-ecu's firmware node and the simulated vehicle of one scenario, in one process"},
       {"dataset", erm::sim_tool::dataset_command, "nominal driving frames for VAE training -> dataset file"},
   };
   return erm::cli::run_subcommands("erm-sim", "The vehicle simulator's host tool.", kCommands, argc, argv);

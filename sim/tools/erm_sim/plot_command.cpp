@@ -4,7 +4,7 @@
 #include <iostream>
 #include <string>
 
-#include "runtime/cli/args.hpp"
+#include "runtime/host/cli/args.hpp"
 #include "sim/experiment/top_down_plot.hpp"
 #include "sim/tools/erm_sim/commands.hpp"
 #include "sim/tools/erm_sim/scenario_run.hpp"

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "hal/base/split_mix.hpp"
-#include "runtime/cli/args.hpp"
-#include "runtime/cli/png_io.hpp"
+#include "runtime/host/cli/args.hpp"
+#include "runtime/host/cli/png_io.hpp"
 #include "sim/episode/episode.hpp"
 #include "sim/render/frame_png.hpp"
 #include "sim/render/lighting.hpp"

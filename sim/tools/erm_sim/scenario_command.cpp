@@ -5,8 +5,8 @@
 #include <limits>
 #include <string>
 
-#include "runtime/cli/args.hpp"
-#include "runtime/cli/json_writer.hpp"
+#include "runtime/host/cli/args.hpp"
+#include "runtime/host/cli/json_writer.hpp"
 #include "sim/episode/episode.hpp"
 #include "sim/episode/run.hpp"
 #include "sim/scenario/scenario.hpp"

@@ -1,7 +1,7 @@
 #include "sim/tools/erm_sim/scenario_run.hpp"
 
 #include "hal/base/split_mix.hpp"
-#include "runtime/cli/message_text.hpp"
+#include "runtime/host/cli/message_text.hpp"
 #include "sim/episode/episode.hpp"
 #include "sim/world/town_map.hpp"
 

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "runtime/cli/args.hpp"
+#include "runtime/host/cli/args.hpp"
 #include "sim/episode/run.hpp"
 #include "sim/scenario/scenario.hpp"
 

@@ -1,2 +1,0 @@
-add_subdirectory(erm_model)
-add_subdirectory(erm_ecu)

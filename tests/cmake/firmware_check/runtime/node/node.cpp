@@ -1,0 +1,1 @@
+int node() { return 2; }

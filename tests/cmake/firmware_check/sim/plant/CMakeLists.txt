@@ -1,0 +1,1 @@
+add_library(plant STATIC plant.cpp)

@@ -1,0 +1,1 @@
+int plant() { return 1; }
