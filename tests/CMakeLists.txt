@@ -26,7 +26,7 @@ function(erm_unit_test name)
   set_tests_properties(${name} PROPERTIES LABELS "unit;${T_LABELS}")
 endfunction()
 
-erm_unit_test(erm_test_base SOURCES unit/test_fixed_containers.cpp unit/test_alloc_counter.cpp LIBS erm_base)
+erm_unit_test(erm_test_base SOURCES unit/test_fixed_containers.cpp unit/test_alloc_counter.cpp unit/test_base_values.cpp LIBS erm_base)
 erm_unit_test(erm_test_hal SOURCES unit/test_action.cpp unit/test_can_frame.cpp LIBS erm_hal_types)
 erm_unit_test(erm_test_cli SOURCES unit/test_cli.cpp LIBS erm_cli)
 erm_unit_test(erm_test_cli_files SOURCES unit/test_cli_files.cpp LIBS erm_cli)
@@ -67,6 +67,7 @@ target_compile_definitions(erm_test_ecu_closed_loop PRIVATE ERM_SCENARIO_DIR="${
   ERM_MODEL_PATH="${PROJECT_SOURCE_DIR}/runtime/models/vae.ermq"
   ERM_THRESHOLDS_PATH="${PROJECT_SOURCE_DIR}/runtime/models/vae.thresholds.json")
 
+add_subdirectory(contract)
 add_subdirectory(bench)
 add_subdirectory(cli)
 add_subdirectory(fuzz)

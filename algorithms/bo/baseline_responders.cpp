@@ -4,21 +4,21 @@
 
 namespace erm::bo {
 
-// The error does not steer a baseline, but a non-finite one is still reported, as by GP-UCB.
-namespace {
-base::Status check(double error) noexcept {
-  return std::isfinite(error) ? base::Status::ok : base::Status::not_finite;
-}
-}  // namespace
-
 ResponseStep RandomResponder::step(double error, hal::Action) noexcept {
+  if (!std::isfinite(error)) return kNotFiniteStep;  // no draw: the sequence goes on at the next step
   const double a1 = rng_.uniform();
   const double a2 = rng_.uniform();
-  return {hal::sanitize({a1, a2}), check(error)};
+  return {hal::sanitize({a1, a2}), base::Status::ok};
+}
+
+ResponseStep FixedActionResponder::step(double error, hal::Action) noexcept {
+  if (!std::isfinite(error)) return kNotFiniteStep;
+  return {action_, base::Status::ok};
 }
 
 ResponseStep NoActionResponder::step(double error, hal::Action policy_action) noexcept {
-  return {hal::sanitize(policy_action), check(error)};
+  if (!std::isfinite(error)) return kNotFiniteStep;
+  return {hal::sanitize(policy_action), base::Status::ok};
 }
 
 }  // namespace erm::bo

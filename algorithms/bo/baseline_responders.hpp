@@ -3,6 +3,9 @@
 // a uniformly random action at every step, and no action (the policy keeps driving); and one
 // action held at every step: full brake with the wheels straight (the simplest honest
 // heuristic), or any other (to map which actions the method's objective favours).
+//
+// The error steers none of them, yet a non-finite one is refused as GP-UCB refuses it:
+// kNotFiniteStep (responder.hpp).
 
 #include <cstdint>
 
@@ -27,10 +30,10 @@ class RandomResponder final : public Responder {
 class FixedActionResponder final : public Responder {
  public:
   // `name` must outlive the responder (a string literal).
-  FixedActionResponder(hal::Action action, const char* name) noexcept : action_(action), name_(name) {}
+  FixedActionResponder(hal::Action action, const char* name) noexcept : action_(hal::sanitize(action)), name_(name) {}
   const char* name() const noexcept override { return name_; }
   void begin(std::span<const double>) noexcept override {}
-  ResponseStep step(double, hal::Action) noexcept override { return {action_, base::Status::ok}; }
+  ResponseStep step(double error, hal::Action policy_action) noexcept override;
 
  private:
   hal::Action action_;

@@ -108,7 +108,7 @@ ResponseStep GpUcbResponder::step(double error, hal::Action policy_action) noexc
     pending_ = true;
     pending_action_ = hal::kSafeAction;
     pending_step_ = i;
-    return {hal::kSafeAction, base::Status::not_finite};
+    return kNotFiniteStep;
   }
   if (pending_ && i - pending_step_ < config_.hold_ticks) {  // the hold goes on: no decision
     trace_.evaluations = 0;

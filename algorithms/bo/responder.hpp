@@ -2,6 +2,16 @@
 // What owns the actuators during an emergency response (METHOD.md section 5): N ticks, one
 // step each. The GP-UCB responder and the paper's baselines (random, no action) share this
 // interface, so the supervisor and the experiments treat them alike.
+//
+// The contract every responder keeps (tests/contract/responder_contract.hpp checks it on each
+// one of the registry):
+// - step()'s action is in [0, 1]^2 whatever the inputs (a policy action outside it included).
+// - A non-finite `error` is bad input, the same for every responder whether or not e_t steers
+//   it: status not_finite and hal::kSafeAction (full brake, wheels straight). A responder that
+//   ignored it would hide a broken observation from a caller that reads only the status.
+// - begin() starts afresh: a response depends only on the responder's configuration (its seed
+//   included) and on its own inputs, never on an earlier response.
+// - After construction, begin() and step() allocate nothing (the tick path).
 
 #include <cstddef>
 #include <span>
@@ -15,6 +25,9 @@ struct ResponseStep {
   hal::Action action;  // always in [0, 1]^2: apply it
   base::Status status = base::Status::ok;  // not ok: `action` is the documented fallback
 };
+
+// Every responder's answer to a non-finite error (see above).
+inline constexpr ResponseStep kNotFiniteStep{hal::kSafeAction, base::Status::not_finite};
 
 class Responder {
  public:

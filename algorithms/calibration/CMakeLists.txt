@@ -4,7 +4,6 @@ add_library(erm_calibration STATIC
   burr.cpp
   distribution.cpp
   empirical.cpp
-  format.cpp
   lognormal.cpp
   mle_fit.cpp
   normal.cpp
@@ -12,4 +11,4 @@ add_library(erm_calibration STATIC
   threshold.cpp)
 erm_target_defaults(erm_calibration)
 # Debian's NLoptConfig.cmake exports only NLopt::nlopt; nlopt.hpp is a header-only wrapper over it.
-target_link_libraries(erm_calibration PRIVATE NLopt::nlopt)
+target_link_libraries(erm_calibration PUBLIC erm_base PRIVATE NLopt::nlopt)

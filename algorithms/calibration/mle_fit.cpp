@@ -14,7 +14,7 @@
 #include "algorithms/calibration/burr.hpp"
 #include "algorithms/calibration/distribution.hpp"
 #include "algorithms/calibration/empirical.hpp"
-#include "algorithms/calibration/format.hpp"
+#include "hal/base/message_text.hpp"
 
 namespace erm::calibration {
 
@@ -94,7 +94,7 @@ std::string check_sample(std::span<const double> sample) {
   if (sample.empty()) return "sample is empty";
   for (std::size_t i = 0; i < sample.size(); ++i) {
     if (!std::isfinite(sample[i])) {
-      return "sample[" + std::to_string(i) + "] is not finite (got " + format_number(sample[i]) +
+      return "sample[" + std::to_string(i) + "] is not finite (got " + base::format_number(sample[i]) +
              ")";
     }
   }
@@ -108,7 +108,7 @@ std::string check_fittable(Distribution distribution, std::span<const double> so
            std::to_string(k) + " points (got " + std::to_string(sorted.size()) + ")";
   }
   if (sorted.front() == sorted.back()) {
-    return "sample has no spread: every value is " + format_number(sorted.front());
+    return "sample has no spread: every value is " + base::format_number(sorted.front());
   }
   return "";
 }

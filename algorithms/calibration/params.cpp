@@ -3,7 +3,7 @@
 #include <array>
 #include <cmath>
 
-#include "algorithms/calibration/format.hpp"
+#include "hal/base/message_text.hpp"
 
 namespace erm::calibration {
 
@@ -32,13 +32,13 @@ const Field* find_field(std::string_view name) {
 std::string check_positive(std::string_view name, double value) {
   if (std::isfinite(value) && value > 0.0) return "";
   if (std::isnan(value)) return std::string(name) + " is missing or NaN";
-  return std::string(name) + " must be > 0 (got " + format_number(value) + ")";
+  return std::string(name) + " must be > 0 (got " + base::format_number(value) + ")";
 }
 
 std::string check_finite(std::string_view name, double value) {
   if (std::isfinite(value)) return "";
   if (std::isnan(value)) return std::string(name) + " is missing or NaN";
-  return std::string(name) + " must be finite (got " + format_number(value) + ")";
+  return std::string(name) + " must be finite (got " + base::format_number(value) + ")";
 }
 
 }  // namespace

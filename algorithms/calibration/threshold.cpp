@@ -4,7 +4,7 @@
 
 #include "algorithms/calibration/distribution.hpp"
 #include "algorithms/calibration/empirical.hpp"
-#include "algorithms/calibration/format.hpp"
+#include "hal/base/message_text.hpp"
 
 namespace erm::calibration {
 
@@ -13,7 +13,7 @@ namespace {
 // rho = 0 or 1 would put ULe at the edge of the support (for these families, loc or +inf).
 std::string check_rho(double rho) {
   if (rho > 0.0 && rho < 1.0) return "";
-  return "rho must be in (0, 1) (got " + format_number(rho) + ")";
+  return "rho must be in (0, 1) (got " + base::format_number(rho) + ")";
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "hal/base/message_text.hpp"
 
+#include <array>
+#include <charconv>
 #include <cstdint>
 
 namespace erm::base {
@@ -131,6 +133,12 @@ std::string one_line(std::string_view message, std::size_t max_bytes) {
   while (cut > 0 && (static_cast<unsigned char>(out[cut]) & 0xC0) == 0x80) --cut;  // not inside a character
   out.resize(cut);
   return out + "…";
+}
+
+std::string format_number(double value) {
+  std::array<char, 32> text{};  // the longest shortest-round-trip double is 24 characters
+  const auto result = std::to_chars(text.data(), text.data() + text.size(), value);
+  return std::string(text.data(), result.ptr);
 }
 
 }  // namespace erm::base

@@ -14,6 +14,10 @@ namespace erm::base {
 
 inline constexpr std::size_t kMaxEchoChars = 80;
 
+// The shortest text that reads back to `value` (std::to_chars): "0.1", "1e+30", "nan", "inf".
+// How every number appears in messages, JSON and telemetry.
+std::string format_number(double value);
+
 // Escaped, not cut: for names that must be shown whole (tensor names, JSON paths).
 std::string printable(std::string_view text);
 

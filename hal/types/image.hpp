@@ -15,6 +15,13 @@ inline constexpr std::size_t kImageHeight = 64;
 inline constexpr std::size_t kImageChannels = 3;
 inline constexpr std::size_t kImageValues = kImageWidth * kImageHeight * kImageChannels;  // 12,288
 
+// One pixel's colour, 8 bits per channel: the camera's, the simulated world's and the host
+// tools' pictures' (the project's one colour type).
+struct Rgb {
+  std::uint8_t r = 0, g = 0, b = 0;
+  friend constexpr bool operator==(Rgb, Rgb) noexcept = default;
+};
+
 struct Image {
   std::array<std::uint8_t, kImageValues> pixels{};
   std::uint32_t sequence = 0;  // frame counter of the source; gaps mean dropped frames

@@ -7,7 +7,7 @@
 #include <sstream>
 #include <vector>
 
-#include "algorithms/bo/responder_factory.hpp"
+#include "algorithms/bo/responder_registry.hpp"
 #include "drivers/file/input_file.hpp"
 #include "hal/base/message_text.hpp"
 
@@ -35,12 +35,7 @@ double parse_number(std::string_view text) {
   return value;
 }
 
-std::string format_number(double value) {
-  std::ostringstream out;
-  out.precision(12);
-  out << value;
-  return out.str();
-}
+using base::format_number;
 
 std::string range_text(double min, double max) { return "[" + format_number(min) + ", " + format_number(max) + "]"; }
 
@@ -89,6 +84,18 @@ Parameter choice(const char* name, const char* meaning, std::vector<std::string>
           }};
 }
 
+// A name of the firmware's responder registry; a pattern such as hold:A1:A2 with its values.
+Parameter responder_choice() {
+  const std::string range = bo::responder_registry().names("|");
+  return {"response.responder", "", "who answers an emergency", range,
+          [=](EcuConfig& c, std::string_view text) {
+            if (bo::responder_registry().find(text) == nullptr)
+              throw std::invalid_argument("expected one of " + range + ", got " + quoted(text));
+            c.responder = text;
+          },
+          [](const EcuConfig& c) { return c.responder; }};
+}
+
 const std::vector<Parameter>& table() {
   using bo::FirstAction;
   static const std::vector<Parameter> parameters = {
@@ -112,8 +119,7 @@ const std::vector<Parameter>& table() {
              +[](EcuConfig& c) -> double& { return c.supervisor.arming.min_speed_mps; }),
       number("detector.steady_speed_spread", "m/s", 0.01, 100.0, "largest spread (max - min) of the speed over the window that counts as steady",
              +[](EcuConfig& c) -> double& { return c.supervisor.arming.max_speed_spread_mps; }),
-      choice<std::string>("response.responder", "who answers an emergency", {"bo", "random", "none", "brake"},
-                          {"bo", "random", "none", "brake"}, +[](EcuConfig& c) -> std::string& { return c.responder; }),
+      responder_choice(),
       number("response.steps", "ticks", 1, 30, "N: ticks the responder owns the actuators",
              +[](EcuConfig& c) -> std::size_t& { return c.supervisor.response_steps; }),
       number("response.seed", "", 0, 9.007e15, "seed of the random responder and of GP-UCB's random first action",

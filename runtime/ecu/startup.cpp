@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "algorithms/bo/responder_factory.hpp"
+#include "algorithms/bo/responder_registry.hpp"
 #include "drivers/rt/rt_setup.hpp"
 
 namespace erm::ecu {

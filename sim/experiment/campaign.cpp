@@ -7,7 +7,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "hal/base/message_text.hpp"
 #include "runtime/host/model_io/observation_loader.hpp"
+#include "sim/experiment/responder_registry.hpp"
 
 namespace erm::sim {
 
@@ -41,6 +43,10 @@ RunSpec run_spec(const CampaignConfig& config, const Scenario& scenario, const s
 }
 
 std::vector<RunRecord> run_campaign(const CampaignConfig& config, const std::function<void(std::size_t, std::size_t)>& progress) {
+  // An unknown name fails now, not in a worker after the runs before it.
+  for (const auto& responder : config.responders)
+    if (responder_registry().find(responder) == nullptr)
+      throw std::runtime_error("unknown responder " + base::quote(responder) + " (" + responder_registry().names() + ")");
   std::vector<RunSpec> specs;
   for (const Scenario& s : config.scenarios)
     for (const auto& responder : config.responders)

@@ -4,9 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
-#include "algorithms/bo/responder_factory.hpp"
 #include "runtime/executive/supervisor.hpp"
-#include "sim/experiment/swerve_responder.hpp"
+#include "sim/experiment/responder_registry.hpp"
 #include "sim/plant/scenario_world.hpp"
 
 namespace erm::sim {
@@ -23,9 +22,9 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   if (!spec.camera_sees_obstacle) simulator.hide_obstacle_from_camera();
 
   const std::uint64_t responder_seed = spec.seed * 1'000'003ULL + spec.replication;
-  std::unique_ptr<bo::Responder> responder = spec.responder == "swerve"
-                                                 ? std::make_unique<SwerveResponder>(episode, autopilot)
-                                                 : bo::make_responder(spec.responder, responder_seed, spec.bo);
+  const WorldContext world_context(episode, autopilot);
+  const std::unique_ptr<bo::Responder> responder =
+      responder_registry().make(spec.responder, responder_seed, spec.bo, &world_context);
   if (!responder) throw std::runtime_error("unknown responder '" + spec.responder + "' (or an invalid bo configuration)");
 
   executive::Supervisor supervisor(model, *responder);

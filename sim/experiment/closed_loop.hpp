@@ -42,7 +42,7 @@ struct RunSpec {
   double target_speed_kmh = 20.0;
   TriggerMode trigger = TriggerMode::detector;
   double ule = 0.0;  // detector threshold (Test 1)
-  std::string responder;  // bo, random, none, brake, swerve
+  std::string responder;  // a name of sim::responder_registry(), e.g. bo
   bo::ResponderConfig bo{};  // the GP-UCB responder's settings (its seed is set per run)
   // Test 2's trigger, along the lane, centre to centre; negative: the scenario file's. Another
   // distance is a sensitivity study, not the paper's protocol.
@@ -87,8 +87,8 @@ struct RunRecord {
   std::vector<TickRecord> path;    // only with RunSpec::keep_path
 };
 
-// Runs `spec` to the end. The responder: bo::make_responder(spec.responder), or "swerve" (it
-// needs the episode, so it is made here). Throws std::runtime_error for an unknown name.
+// Runs `spec` to the end. The responder: spec.responder of sim::responder_registry(), made
+// here with the run's world. Throws std::runtime_error for an unknown name.
 RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model);
 
 }  // namespace erm::sim

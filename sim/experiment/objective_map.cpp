@@ -7,7 +7,7 @@
 #include <tuple>
 #include <utility>
 
-#include "algorithms/bo/responder_factory.hpp"
+#include "algorithms/bo/responder_registry.hpp"
 #include "runtime/host/cli/png_io.hpp"
 #include "runtime/host/cli/summary_stats.hpp"
 

@@ -1,5 +1,7 @@
 #include "sim/experiment/swerve_responder.hpp"
 
+#include <cmath>
+
 namespace erm::sim {
 
 // The pursuit's goal at least two lateral offsets ahead: the car heads into the other lane at
@@ -8,7 +10,8 @@ namespace erm::sim {
 // (Test 1, 5 replications per scenario: 4.4 % success against 37.8 % with this).
 constexpr double kSwerveLookaheadPerOffset = 2.0;
 
-bo::ResponseStep SwerveResponder::step(double, hal::Action policy_action) noexcept {
+bo::ResponseStep SwerveResponder::step(double error, hal::Action policy_action) noexcept {
+  if (!std::isfinite(error)) return bo::kNotFiniteStep;  // unused, yet refused as by every responder
   const Lane other = autopilot_->lane() == Lane::forward ? Lane::backward : Lane::forward;
   hal::ActuatorCommand command = hal::to_actuator_command(policy_action);  // the policy's speed
   command.steering = autopilot_->steering_towards(episode_->vehicle(), other, kSwerveLookaheadPerOffset);

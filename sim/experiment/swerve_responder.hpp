@@ -2,7 +2,7 @@
 // The swerve heuristic: for the whole response, pure pursuit towards the adjacent (oncoming)
 // lane's centre at the speed the autopilot holds; afterwards the autopilot steers back. What a
 // driver who "just goes around" does, without looking for oncoming traffic (there is none in
-// the scenarios).
+// the scenarios). Made by name, "swerve", through sim::responder_registry().
 
 #include "algorithms/bo/responder.hpp"
 #include "sim/autopilot/autopilot.hpp"
@@ -16,7 +16,7 @@ class SwerveResponder final : public bo::Responder {
   SwerveResponder(const Episode& episode, const Autopilot& autopilot) noexcept : episode_(&episode), autopilot_(&autopilot) {}
   const char* name() const noexcept override { return "swerve"; }
   void begin(std::span<const double>) noexcept override {}
-  bo::ResponseStep step(double, hal::Action policy_action) noexcept override;
+  bo::ResponseStep step(double error, hal::Action policy_action) noexcept override;
 
  private:
   const Episode* episode_;

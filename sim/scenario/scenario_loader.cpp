@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 
+#include "hal/base/message_text.hpp"
 #include "runtime/host/cli/json_value.hpp"
 
 namespace erm::sim {
@@ -16,11 +17,7 @@ using cli::JsonField;
 // Half the 3.5 m lane: an obstacle centre further out would not be in the ego lane.
 constexpr double kHalfLane_m = 1.75;
 
-std::string format_number(double v) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
-  return std::string(buffer, result.ptr);
-}
+using base::format_number;
 
 std::string non_empty_string(const JsonField& f) {
   const std::string& s = f.as_string();

@@ -5,12 +5,11 @@
 
 #include <cstdint>
 
+#include "hal/types/image.hpp"
+
 namespace erm::sim {
 
-struct Rgb {
-  std::uint8_t r = 0, g = 0, b = 0;
-};
-constexpr bool operator==(Rgb a, Rgb b) noexcept { return a.r == b.r && a.g == b.g && a.b == b.b; }
+using hal::Rgb;
 
 struct Hsv {
   double hue_deg = 0.0;    // [0, 360); 0 for greys

@@ -11,7 +11,7 @@
 #include "algorithms/bo/baseline_responders.hpp"
 #include "algorithms/bo/error_rate.hpp"
 #include "algorithms/bo/gp_ucb_responder.hpp"
-#include "algorithms/bo/responder_factory.hpp"
+#include "algorithms/bo/responder_registry.hpp"
 #include "algorithms/bo/schedules.hpp"
 #include "algorithms/gp/gp_tick_fit.hpp"
 #include "tests/support/acquisition_reference.hpp"
@@ -800,6 +800,29 @@ TEST_CASE("responders by name: brake and hold:A1:A2 hold their action; malformed
   for (const char* bad : {"hold:", "hold:0.5", "hold:0.5:", "hold:0.5:1.5", "hold:-0.1:0.5", "hold:0.5:0.5x",
                           "hold:nan:0.5", "hold:0.5,0.5", "halt"})
     CHECK_FALSE(erm::bo::make_responder(bad, 1));
+}
+
+TEST_CASE("the registry: every name once, patterns by their instances, the rest refused") {
+  const erm::bo::ResponderRegistry& registry = erm::bo::responder_registry();
+  CHECK(registry.names() == "bo, bo-fixed, bo-zero, bo-centred, bo-mse255, random, none, brake, hold:A1:A2");
+  CHECK(registry.names("|").find("bo|bo-fixed|") == 0);
+  for (const auto& entry : registry.entries()) {
+    if (entry.matches != nullptr) continue;
+    INFO(entry.name);
+    CHECK(registry.find(entry.name) == &entry);
+    CHECK(registry.make(entry.name, 1) != nullptr);
+    CHECK(entry.reads_error == entry.name.starts_with("bo"));  // the GP-UCB family alone reads e_t
+  }
+  const auto* hold = registry.find("hold:0:1");
+  REQUIRE(hold != nullptr);
+  CHECK(hold->name == "hold:A1:A2");
+  CHECK(registry.find("hold:A1:A2") == nullptr);  // the pattern is not one of its instances
+  CHECK(registry.find(std::string_view("hold:0:1\0x", 10)) == nullptr);
+  for (const char* unknown : {"", "BO", "bo ", "swerve", "fly"}) CHECK(registry.find(unknown) == nullptr);
+  // An invalid GP-UCB configuration: the name is known, the responder cannot be made.
+  erm::bo::ResponderConfig invalid;
+  invalid.fit_iterations = 0;
+  CHECK(registry.make("bo-zero", 1, invalid) == nullptr);
 }
 
 TEST_CASE("factory: each bo variant changes exactly its own field of the configuration") {

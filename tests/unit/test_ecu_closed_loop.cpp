@@ -10,7 +10,7 @@
 #include <memory>
 #include <vector>
 
-#include "algorithms/bo/responder_factory.hpp"
+#include "algorithms/bo/responder_registry.hpp"
 #include "drivers/camera/frame_mailbox.hpp"
 #include "drivers/can_loopback/loopback_can_bus.hpp"
 #include "drivers/clock/simulated_clock.hpp"

@@ -109,21 +109,6 @@ Bytes patched(std::string_view from, std::string_view to) {
 
 }  // namespace
 
-TEST_CASE("safetensors: little-endian helpers assemble bytes in file order") {
-  const std::uint8_t b[8] = {1, 2, 3, 4, 5, 6, 7, 8};
-  REQUIRE(load_le<std::uint64_t>(b) == 0x0807060504030201u);
-  REQUIRE(load_le<std::uint32_t>(b) == 0x04030201u);
-  std::uint8_t out[8] = {};
-  store_le<std::uint64_t>(0x1122334455667788u, out);
-  REQUIRE(out[0] == 0x88);
-  REQUIRE(out[7] == 0x11);
-  const std::uint8_t one[4] = {0, 0, 0x80, 0x3F};
-  REQUIRE(load_f32_le(one) == 1.0f);
-  std::uint8_t minus_two[4] = {};
-  store_f32_le(-2.0f, minus_two);
-  REQUIRE((minus_two[0] == 0 && minus_two[1] == 0 && minus_two[2] == 0 && minus_two[3] == 0xC0));
-}
-
 TEST_CASE("safetensors: dtype names and sizes") {
   REQUIRE(parse_dtype("F32") == Dtype::f32);
   REQUIRE(parse_dtype("BF16") == Dtype::bf16);

@@ -9,4 +9,4 @@ add_library(erm_cli STATIC args.cpp json_writer.cpp json_value.cpp summary_stats
   tool_main.cpp subcommands.cpp png_io.cpp progress_bar.cpp chart.cpp atomic_output.cpp
   input_file.cpp)
 erm_target_defaults(erm_cli)
-target_link_libraries(erm_cli PUBLIC erm_base erm_file_driver PRIVATE PNG::PNG)
+target_link_libraries(erm_cli PUBLIC erm_base erm_hal_types erm_file_driver PRIVATE PNG::PNG)

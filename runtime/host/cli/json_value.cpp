@@ -435,11 +435,7 @@ void write_json(JsonWriter& out, const JsonValue& value) {
 
 namespace {
 
-std::string format_number(double v) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
-  return std::string(buffer, result.ptr);
-}
+using base::format_number;
 
 // How a value reads in a message: numbers by value, the rest by kind.
 std::string describe(const JsonValue& v) {

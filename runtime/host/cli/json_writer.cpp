@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "hal/base/message_text.hpp"
+
 namespace erm::cli {
 
 JsonWriter::~JsonWriter() { out_ << '\n'; }
@@ -64,9 +66,7 @@ JsonWriter& JsonWriter::value(double v) {
     out_ << "null";
     return *this;
   }
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
-  out_.write(buffer, result.ptr - buffer);
+  out_ << base::format_number(v);
   return *this;
 }
 

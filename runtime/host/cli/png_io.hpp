@@ -9,14 +9,11 @@
 #include <string_view>
 #include <vector>
 
+#include "hal/types/image.hpp"
+
 namespace erm::cli {
 
-struct Rgb {
-  std::uint8_t r = 0;
-  std::uint8_t g = 0;
-  std::uint8_t b = 0;
-  friend bool operator==(const Rgb&, const Rgb&) = default;
-};
+using hal::Rgb;
 
 // RGB8, row-major, height × width × 3 (HWC, like hal::Image).
 struct RgbImage {

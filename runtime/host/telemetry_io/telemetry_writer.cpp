@@ -1,17 +1,15 @@
 #include "runtime/host/telemetry_io/telemetry_writer.hpp"
 
-#include <charconv>
 #include <cmath>
+
+#include "hal/base/message_text.hpp"
 
 namespace erm::executive {
 namespace {
 
 // Shortest text that reads back to the same double; empty for NaN/Inf (CSV has no such value).
 void write_number(std::ostream& out, double v) {
-  if (!std::isfinite(v)) return;
-  char text[32];
-  const auto end = std::to_chars(text, text + sizeof(text), v).ptr;
-  out.write(text, end - text);
+  if (std::isfinite(v)) out << base::format_number(v);
 }
 
 const char* kTelemetryHeader =

@@ -5,8 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <string>
 
-#include "algorithms/bo/responder_factory.hpp"
+#include "algorithms/bo/responder_registry.hpp"
 #include "runtime/host/cli/args.hpp"
 #include "runtime/host/cli/atomic_output.hpp"
 #include "runtime/host/cli/message_text.hpp"
@@ -17,6 +18,7 @@
 #include "sim/experiment/closed_loop.hpp"
 #include "sim/experiment/objective_map.hpp"
 #include "sim/experiment/report.hpp"
+#include "sim/experiment/responder_registry.hpp"
 #include "sim/experiment/top_down_plot.hpp"
 #include "sim/experiment/thresholds.hpp"
 #include "sim/tools/erm_sim/commands.hpp"
@@ -24,6 +26,17 @@
 
 namespace erm::sim_tool {
 namespace {
+
+// --responders' help: one line per entry of the simulator's registry.
+std::string responders_help() {
+  std::string help = "comma-separated names; e_t marks those the error steers:";
+  for (const bo::ResponderEntry& entry : sim::responder_registry().entries()) {
+    std::string name(entry.name);
+    name.resize(std::max<std::size_t>(name.size() + 1, 12), ' ');
+    help += "\n  " + name + (entry.reads_error ? "e_t  " : "     ") + std::string(entry.help);
+  }
+  return help + "\n";  // the default on a line of its own
+}
 
 // Re-runs replications 0 and 1 of the first scenario for each responder, keeping the path, and
 // draws them from above: DIR/topdown_s<ID>_<responder>_r<R>.png.
@@ -60,12 +73,7 @@ int experiment_command(int argc, const char* const* argv) {
   args.option("suite", "DIR", "scenario directory ('paper' = sim/scenarios)", "paper")
       .option("speed", "KMH", "20 (Test 1) or 30 (Test 2)", "20")
       .option("reps", "N", "replications per scenario and responder (0 = the paper's, Table D2)", "0")
-      .option("responders", "LIST", "comma-separated: bo, random, none, brake, swerve, hold:A1:A2 (one\n"
-              "action held through the response, A1 and A2 in [0, 1]: a study of the\n"
-              "objective), or a variant of bo: bo-fixed (the kernel not fitted), bo-zero\n"
-              "(the first campaign's GP: zero mean, kernel not fitted), bo-centred (bo-zero\n"
-              "with the rates centred), bo-mse255 (rates in the first campaign's unit of e_t)",
-              "bo,random,none")
+      .option("responders", "LIST", responders_help(), "bo,random,none")
       .option("jobs", "J", "threads", "2")
       .option("seed", "S", "seed of the scenario draws and the responders", "1")
       .option("model", "MODEL", "the VAE: .ermq (int8, as the firmware) or .safetensors (float)",
@@ -131,11 +139,13 @@ int experiment_command(int argc, const char* const* argv) {
     if (config.replications == 0) config.replications = 50;
   }
   for (const auto& r : config.responders)
-    if (r != "swerve" && !bo::make_responder(r, 1))
-      throw cli::UsageError("--responders: unknown responder '" + r + "' (" + bo::kResponderNames + ", swerve)");
+    if (sim::responder_registry().find(r) == nullptr)
+      throw cli::UsageError("--responders: unknown responder " + cli::quote(r) + " (" + sim::responder_registry().names() + ")");
   if (config.responders.empty()) throw cli::UsageError("--responders: empty list");
-  const bool has_held = std::any_of(config.responders.begin(), config.responders.end(),
-                                    [](const std::string& r) { return r.starts_with("hold:"); });
+  const bool has_held = std::any_of(config.responders.begin(), config.responders.end(), [](const std::string& r) {
+    hal::Action held;
+    return bo::parse_held_action(r, held);
+  });
   for (const char* map : {"objective-map", "obstacle-share-map"})
     if (args.given(map) && !has_held)
       throw cli::UsageError(std::string("--") + map + ": needs hold:A1:A2 responders, got '" + args.get("responders") + "'");
