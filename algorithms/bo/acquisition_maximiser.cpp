@@ -9,9 +9,9 @@ namespace {
 
 constexpr double kLower = 0.0;
 constexpr double kUpper = 1.0;
-constexpr double kArmijo = 1e-4;      // sufficient-decrease constant of the line search
+constexpr double kArmijo = 1e-4;  // sufficient-decrease constant of the line search
 constexpr double kStepTolerance = 1e-7;
-constexpr double kFirstStep = 0.05;   // first quasi-Newton step length, in action units
+constexpr double kFirstStep = 0.05;  // first quasi-Newton step length, in action units
 // A Newton step longer than this leaves the region where the quadratic model holds (the
 // length-scale is 0.1): such steps are shortened rather than cut back by the line search.
 constexpr double kMaxStep = 0.1;

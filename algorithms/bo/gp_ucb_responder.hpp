@@ -18,9 +18,9 @@
 #include "algorithms/bo/error_rate.hpp"
 #include "algorithms/bo/responder.hpp"
 #include "algorithms/bo/schedules.hpp"
-#include "hal/base/split_mix.hpp"
 #include "algorithms/gp/gp_config.hpp"
 #include "hal/base/fixed_vector.hpp"
+#include "hal/base/split_mix.hpp"
 
 namespace erm::bo {
 
@@ -96,13 +96,13 @@ const char* validate(const ResponderConfig& config) noexcept;
 
 // What the last step did, for telemetry and benchmarks.
 struct ResponderTrace {
-  std::size_t step = 0;          // i of the last step (0 before the first)
-  std::size_t points = 0;        // GP points used for it
+  std::size_t step = 0;    // i of the last step (0 before the first)
+  std::size_t points = 0;  // GP points used for it
   double beta = 0.0;
-  double mean = 0.0;             // the GP's constant mean at the step (ML or fixed)
-  double last_rate = 0.0;        // e_dot of the previous action (0 if none yet)
-  double acquisition = 0.0;      // UCB at the chosen action (0 at a data-free step)
-  std::size_t evaluations = 0;   // posterior-with-gradient evaluations the maximiser spent
+  double mean = 0.0;                // the GP's constant mean at the step (ML or fixed)
+  double last_rate = 0.0;           // e_dot of the previous action (0 if none yet)
+  double acquisition = 0.0;         // UCB at the chosen action (0 at a data-free step)
+  std::size_t evaluations = 0;      // posterior-with-gradient evaluations the maximiser spent
   std::size_t fit_evaluations = 0;  // GP refactors the hyperparameter fit spent (0: no fit)
 };
 
@@ -132,9 +132,9 @@ class GpUcbResponder final : public Responder {
   ResponseGp gp_;
   AcquisitionMaximiser maximiser_;
   base::SplitMix64 rng_{1};
-  base::FixedVector<double, kMaxResponseSteps> rates_;         // e_dot_j, j = 1 .. n
+  base::FixedVector<double, kMaxResponseSteps> rates_;            // e_dot_j, j = 1 .. n
   base::FixedVector<std::size_t, kMaxResponseSteps> rate_steps_;  // the step j each rate belongs to
-  base::FixedVector<double, kMaxResponseSteps> targets_;       // scratch: penalised rates
+  base::FixedVector<double, kMaxResponseSteps> targets_;          // scratch: penalised rates
   std::size_t step_ = 0;
   bool pending_ = false;  // an action was applied and awaits its rate
   hal::Action pending_action_{};

@@ -22,7 +22,7 @@
 namespace erm::bo {
 
 struct ResponseStep {
-  hal::Action action;  // always in [0, 1]^2: apply it
+  hal::Action action;                      // always in [0, 1]^2: apply it
   base::Status status = base::Status::ok;  // not ok: `action` is the documented fallback
 };
 

@@ -15,10 +15,10 @@ namespace erm::calibration {
 
 struct Fit {
   Distribution distribution = Distribution::empirical;
-  Params params;                 // the fields parameter_names() lists; the others NaN
-  std::optional<double> loglik;  // absent for empirical
-  std::optional<double> aic;     // 2k - 2 loglik, k = number of parameters; absent for empirical
-  std::size_t n = 0;             // sample size
+  Params params;                      // the fields parameter_names() lists; the others NaN
+  std::optional<double> loglik;       // absent for empirical
+  std::optional<double> aic;          // 2k - 2 loglik, k = number of parameters; absent for empirical
+  std::size_t n = 0;                  // sample size
   std::vector<double> sorted_sample;  // empirical only: that model is the data itself
 };
 

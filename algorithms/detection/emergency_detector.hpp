@@ -25,15 +25,15 @@ struct DetectorConfig {
 };
 
 struct Detection {
-  bool ready = false;   // the window is full; before that the detector cannot fire
-  bool fired = false;   // an emergency is predicted
+  bool ready = false;  // the window is full; before that the detector cannot fire
+  bool fired = false;  // an emergency is predicted
   // min over the last q extrapolated values, minus ULe: > 0 exactly when fired (0 when not ready)
   double margin = 0.0;
 };
 
 class EmergencyDetector {
  public:
-  static constexpr std::size_t kMaxWindow = 64;   // compile-time capacity for M
+  static constexpr std::size_t kMaxWindow = 64;  // compile-time capacity for M
   static constexpr std::size_t kMaxHorizon = 100;
   static constexpr double kMaxError = kMaxReconstructionError;
 

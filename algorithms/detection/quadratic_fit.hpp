@@ -30,9 +30,9 @@ class QuadraticFit {
 
  private:
   std::size_t n_;
-  double centre_;       // (n + 1) / 2
-  double sum_u2_;       // sum of u^2         = n (n^2 - 1) / 12
-  double sum_p2_sq_;    // sum of (u^2 - sum_u2/n)^2
+  double centre_;                          // (n + 1) / 2
+  double sum_u2_;                          // sum of u^2         = n (n^2 - 1) / 12
+  double sum_p2_sq_;                       // sum of (u^2 - sum_u2/n)^2
   double g0_ = 0.0, g1_ = 0.0, g2_ = 0.0;  // coefficients on 1, u, u^2 - sum_u2/n
 };
 

@@ -18,7 +18,7 @@ inline double exp_nonpositive(double x) noexcept {
   constexpr double kLog2e = 1.4426950408889634074;
   constexpr double kLn2High = 6.93147180369123816490e-01;  // 32 trailing zero bits: n * it is exact
   constexpr double kLn2Low = 1.90821492927058770002e-10;
-  constexpr double kRoundShift = 0x1.8p52;                 // adding 1.5 * 2^52 rounds to an integer
+  constexpr double kRoundShift = 0x1.8p52;  // adding 1.5 * 2^52 rounds to an integer
 
   // Plain selects, not std::clamp: GCC if-converts these into vector min/blend instructions,
   // while the reference-returning std::clamp leaves control flow that blocks vectorisation.

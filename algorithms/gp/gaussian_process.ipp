@@ -98,7 +98,7 @@ base::Result<typename GaussianProcess<Capacity, Dim>::Prediction>
 GaussianProcess<Capacity, Dim>::predict(const Point& x) const noexcept {
   if (!detail::all_finite(x)) return base::Status::not_finite;
   return visit_kernel(config_.kernel.kind,
-                              [&](auto kind) { return predict_with<decltype(kind)::value>(x); });
+                      [&](auto kind) { return predict_with<decltype(kind)::value>(x); });
 }
 
 template <std::size_t Capacity, std::size_t Dim>
@@ -259,7 +259,7 @@ base::Status GaussianProcess<Capacity, Dim>::append_factor_row(std::size_t i) no
   double* l = factor_row(i);
   const Point x = point(i);
   visit_kernel(config_.kernel.kind,
-                       [&](auto kind) { kernel_row<decltype(kind)::value>(x, i, l); });
+               [&](auto kind) { kernel_row<decltype(kind)::value>(x, i, l); });
   forward_substitute(i, l);
   double squared_pivot = config_.kernel.signal_variance + config_.noise_variance;
   for (std::size_t j = 0; j < i; ++j) squared_pivot -= l[j] * l[j];

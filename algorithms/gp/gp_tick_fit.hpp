@@ -69,8 +69,8 @@ class TickFit {
 
  private:
   static constexpr double kArmijo = 1e-4;
-  static constexpr double kFirstStep = 0.1;   // first step length in log units (10 %)
-  static constexpr double kMaxStep = 1.0;     // no step changes a hyperparameter by more than e
+  static constexpr double kFirstStep = 0.1;           // first step length in log units (10 %)
+  static constexpr double kMaxStep = 1.0;             // no step changes a hyperparameter by more than e
   static constexpr double kGradientTolerance = 1e-6;  // on the projected gradient, nats
   static constexpr double kStepTolerance = 1e-9;
 

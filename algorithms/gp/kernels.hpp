@@ -21,7 +21,9 @@
 
 namespace erm::gp {
 
-enum class KernelKind : std::uint8_t { matern52, matern32, squared_exponential };
+enum class KernelKind : std::uint8_t { matern52,
+                                       matern32,
+                                       squared_exponential };
 
 // Stable, lower-case name for logs and JSON (never null).
 const char* to_string(KernelKind kind) noexcept;

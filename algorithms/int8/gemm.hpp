@@ -18,7 +18,11 @@
 
 namespace erm::int8 {
 
-enum class KernelIsa : std::uint8_t { reference, avx2, avx512_vnni, neon, neon_dotprod };
+enum class KernelIsa : std::uint8_t { reference,
+                                      avx2,
+                                      avx512_vnni,
+                                      neon,
+                                      neon_dotprod };
 
 struct GemmKernel {
   KernelIsa isa;

@@ -50,7 +50,7 @@ void block(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed, st
     __m256i w[Panels];
     for (int j = 0; j < Panels; ++j)
       w[j] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(packed + static_cast<std::size_t>(j) * panel_stride +
-                                                                  static_cast<std::size_t>(q) * 32));
+                                                                 static_cast<std::size_t>(q) * 32));
     for (int r = 0; r < Rows; ++r) {
       const std::uint8_t* ar = a + static_cast<std::size_t>(r) * lda + static_cast<std::size_t>(2 * q);
       const __m256i x = _mm256_set1_epi32(static_cast<int>(std::uint32_t{ar[0]} | (std::uint32_t{ar[1]} << 16)));

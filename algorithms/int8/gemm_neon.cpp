@@ -100,8 +100,8 @@ void dot_pack(const std::int8_t* b, int cols, int depth, std::int8_t* out) noexc
 
 template <int Rows, int Panels>
 __attribute__((target("arch=armv8.2-a+dotprod"))) void dot_block(const std::uint8_t* a, std::size_t lda, const std::int8_t* panels,
-                                                   std::size_t panel_stride, int depth, std::int32_t* d, std::size_t ldd,
-                                                   int cols_left) noexcept {
+                                                                 std::size_t panel_stride, int depth, std::int32_t* d, std::size_t ldd,
+                                                                 int cols_left) noexcept {
   int32x4_t acc[Rows][Panels];
   for (int r = 0; r < Rows; ++r)
     for (int j = 0; j < Panels; ++j) acc[r][j] = vdupq_n_s32(0);

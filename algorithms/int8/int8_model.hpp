@@ -20,7 +20,9 @@
 
 namespace erm::int8 {
 
-enum class LayerKind : std::uint8_t { conv = 1, deconv = 2, dense = 3 };
+enum class LayerKind : std::uint8_t { conv = 1,
+                                      deconv = 2,
+                                      dense = 3 };
 
 // The firmware's int8 layer sequence: conv1..4, fc_mu, fc1, deconv1..4.
 inline constexpr std::size_t kLayerCount = 10;
@@ -64,9 +66,9 @@ inline constexpr ActivationQuant kInputQuant{1.0f / 255.0f, -128};
 
 struct Int8Layer {
   ActivationQuant output;
-  std::vector<std::int8_t> weights;     // the PyTorch layout, values in [-127, 127]
-  std::vector<float> weight_scales;     // per output channel
-  std::vector<std::int32_t> bias;       // per output channel, scale s_in * s_w[c]
+  std::vector<std::int8_t> weights;              // the PyTorch layout, values in [-127, 127]
+  std::vector<float> weight_scales;              // per output channel
+  std::vector<std::int32_t> bias;                // per output channel, scale s_in * s_w[c]
   std::vector<QuantizedMultiplier> multipliers;  // per output channel
 };
 

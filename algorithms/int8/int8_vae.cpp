@@ -59,9 +59,9 @@ void Int8Vae::prepare(std::size_t layer) {
   const Int8Layer& q = model_.layers[layer];
   Prepared& p = prepared_[layer];
   const std::vector<std::int8_t> m = gemm_matrix(l, q.weights);
-  p.gemm_depth = l.kind == LayerKind::conv ? l.conv.patch_size()
+  p.gemm_depth = l.kind == LayerKind::conv     ? l.conv.patch_size()
                  : l.kind == LayerKind::deconv ? l.conv.in_channels
-                                                : l.dense.in_features;
+                                               : l.dense.in_features;
   p.gemm_cols = static_cast<int>(m.size() / sz(p.gemm_depth));
   p.weights = weights_.size();
   weights_.resize(weights_.size() + kernel_->packed_size(p.gemm_cols, p.gemm_depth));

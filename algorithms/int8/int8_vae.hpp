@@ -75,9 +75,9 @@ class Int8Vae {
 
  private:
   struct Prepared {
-    std::size_t weights = 0;          // offset into weights_ (packed for the kernel)
-    std::size_t bias = 0;             // offset into biases_: per output channel, zero points folded in
-    std::size_t tap_correction = 0;   // deconv: per GEMM column, into biases_
+    std::size_t weights = 0;                                      // offset into weights_ (packed for the kernel)
+    std::size_t bias = 0;                                         // offset into biases_: per output channel, zero points folded in
+    std::size_t tap_correction = 0;                               // deconv: per GEMM column, into biases_
     std::size_t multiplier = 0, left_shift = 0, right_shift = 0;  // per output channel, into biases_
     bool has_tap_correction = false;
     std::int32_t output_zero_point = 0, lo = -128;

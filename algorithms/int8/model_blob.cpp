@@ -86,9 +86,9 @@ struct LayerRecord {
 };
 
 constexpr std::array<std::string_view, 6> kConvDimNames{"in_channels", "out_channels", "kernel",
-                                                        "stride",      "in_size",      "out_size"};
+                                                        "stride", "in_size", "out_size"};
 constexpr std::array<std::string_view, 6> kDenseDimNames{"in_features", "out_features", "kernel",
-                                                         "stride",      "in_size",      "out_size"};
+                                                         "stride", "in_size", "out_size"};
 
 LayerRecord expected_record(const LayerShape& l) {
   LayerRecord r;
@@ -99,8 +99,8 @@ LayerRecord expected_record(const LayerShape& l) {
   } else {
     const auto& c = l.conv;
     r.dims = {static_cast<std::uint32_t>(c.in_channels), static_cast<std::uint32_t>(c.out_channels),
-              static_cast<std::uint32_t>(c.kernel),      static_cast<std::uint32_t>(c.stride),
-              static_cast<std::uint32_t>(c.in_size),     static_cast<std::uint32_t>(c.out_size)};
+              static_cast<std::uint32_t>(c.kernel), static_cast<std::uint32_t>(c.stride),
+              static_cast<std::uint32_t>(c.in_size), static_cast<std::uint32_t>(c.out_size)};
   }
   return r;
 }
@@ -290,7 +290,7 @@ base::Expected<Int8Model> parse_model(std::span<const std::uint8_t> bytes) {
     if (bytes[i] != static_cast<std::uint8_t>(kBlobMagic[i])) return base::Expected<Int8Model>::failure("bad magic: not an ERMQ blob");
   if (const auto version = read_u32_at(bytes, 4); version != kBlobVersion)
     return base::Expected<Int8Model>::failure("unsupported format version " + std::to_string(version) + " (this loader reads " +
-                               std::to_string(kBlobVersion) + ")");
+                                              std::to_string(kBlobVersion) + ")");
   if (bytes.size() == kBlobBytes) {
     const auto stored = read_u32_at(bytes, kBlobCrcOffset);
     const auto computed = base::crc32_update(0, bytes.first(kBlobCrcOffset));
@@ -301,7 +301,7 @@ base::Expected<Int8Model> parse_model(std::span<const std::uint8_t> bytes) {
   if (bytes.size() < kBlobBytes) return base::Expected<Int8Model>::failure(truncated(bytes.size()));
   if (bytes.size() > kBlobBytes)
     return base::Expected<Int8Model>::failure(std::to_string(bytes.size() - kBlobBytes) + " trailing bytes after the CRC (" +
-                               std::to_string(bytes.size()) + " bytes, expected " + std::to_string(kBlobBytes) + ")");
+                                              std::to_string(bytes.size()) + " bytes, expected " + std::to_string(kBlobBytes) + ")");
   Int8Model model = decode(bytes);
   if (auto why = validate_model(model); !why.empty()) return base::Expected<Int8Model>::failure(std::move(why));
   return model;

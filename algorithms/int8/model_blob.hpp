@@ -71,7 +71,7 @@ inline constexpr std::size_t kBlobLayerRecordBytes = 26;
 inline constexpr std::size_t kBlobDescriptorOffset = kBlobHeaderBytes;
 inline constexpr std::size_t kBlobLayerRecordsOffset = kBlobDescriptorOffset + 12;
 inline constexpr std::size_t kBlobParamsOffset = kBlobLayerRecordsOffset + kLayerCount * kBlobLayerRecordBytes;
-inline constexpr std::size_t kBlobLayerHeadBytes = 8;      // output scale and zero point
+inline constexpr std::size_t kBlobLayerHeadBytes = 8;       // output scale and zero point
 inline constexpr std::size_t kBlobChannelRecordBytes = 16;  // weight scale, bias, multiplier, shift
 
 inline constexpr int kMinShift = -31;
@@ -116,7 +116,6 @@ constexpr std::int64_t max_abs_dot(const LayerShape& layer) { return layer_taps(
 
 static_assert(kBlobParamsOffset == 280);
 static_assert(kBlobBytes == 4'342'812);
-
 
 // The blob of `model`, kBlobBytes long. It writes values as they are (so tools and tests can
 // make blobs the loader refuses; check validate_model first); it returns an empty vector when a

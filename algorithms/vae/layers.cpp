@@ -151,16 +151,16 @@ void sigmoid(S* values, std::size_t n) {
   for (std::size_t k = 0; k < n; ++k) values[k] = S(1) / (S(1) + std::exp(-values[k]));
 }
 
-#define ERM_VAE_LAYERS(S)                                                                              \
-  template void im2col<S>(const ConvLayer&, int, const S*, S*);                                        \
-  template void col2im_add<S>(const ConvLayer&, int, const S*, S*);                                    \
-  template void conv_forward<S>(const ConvLayer&, int, const S*, const S*, const S*, S*, S*);          \
+#define ERM_VAE_LAYERS(S)                                                                               \
+  template void im2col<S>(const ConvLayer&, int, const S*, S*);                                         \
+  template void col2im_add<S>(const ConvLayer&, int, const S*, S*);                                     \
+  template void conv_forward<S>(const ConvLayer&, int, const S*, const S*, const S*, S*, S*);           \
   template void conv_backward<S>(const ConvLayer&, int, const S*, const S*, const S*, const S*, S*, S*, \
-                                 S*, S*);                                                              \
-  template void dense_forward<S>(const DenseLayer&, int, const S*, const S*, const S*, S*);            \
-  template void dense_backward<S>(const DenseLayer&, int, const S*, const S*, const S*, S*, S*, S*);   \
-  template void relu<S>(S*, std::size_t);                                                              \
-  template void relu_backward<S>(const S*, S*, std::size_t);                                           \
+                                 S*, S*);                                                               \
+  template void dense_forward<S>(const DenseLayer&, int, const S*, const S*, const S*, S*);             \
+  template void dense_backward<S>(const DenseLayer&, int, const S*, const S*, const S*, S*, S*, S*);    \
+  template void relu<S>(S*, std::size_t);                                                               \
+  template void relu_backward<S>(const S*, S*, std::size_t);                                            \
   template void sigmoid<S>(S*, std::size_t);
 ERM_VAE_LAYERS(float)
 ERM_VAE_LAYERS(double)

@@ -10,10 +10,10 @@
 
 namespace erm::vae {
 
-inline constexpr int kImageSize = 64;      // pixels per side
-inline constexpr int kImageChannels = 3;   // RGB
-inline constexpr int kLatentSize = 32;     // z
-inline constexpr int kFlatSize = 1024;     // encoder output 256 x 2 x 2, decoder input 1024 x 1 x 1
+inline constexpr int kImageSize = 64;                                          // pixels per side
+inline constexpr int kImageChannels = 3;                                       // RGB
+inline constexpr int kLatentSize = 32;                                         // z
+inline constexpr int kFlatSize = 1024;                                         // encoder output 256 x 2 x 2, decoder input 1024 x 1 x 1
 inline constexpr int kImageValues = kImageChannels * kImageSize * kImageSize;  // 12,288
 
 // One (transposed) convolution, square kernels, no padding. For a convolution `in_size` is the

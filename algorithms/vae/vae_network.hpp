@@ -21,11 +21,11 @@ namespace erm::vae {
 
 struct Workspace {
   // Offsets, in values, of each buffer; `forward_end` is all inference needs.
-  std::size_t input = 0;                            // 3 x B x 4096, values in [0, 1]
+  std::size_t input = 0;  // 3 x B x 4096, values in [0, 1]
   std::array<std::size_t, 4> encoder_col{}, encoder_out{};
-  std::size_t flat = 0;                             // 1024 x B: encoder output per image (c, y, x)
-  std::size_t mu = 0, logsigma = 0, noise = 0, z = 0;  // 32 x B each
-  std::size_t hidden = 0;                           // 1024 x B: decoder.fc1 after ReLU
+  std::size_t flat = 0;                                     // 1024 x B: encoder output per image (c, y, x)
+  std::size_t mu = 0, logsigma = 0, noise = 0, z = 0;       // 32 x B each
+  std::size_t hidden = 0;                                   // 1024 x B: decoder.fc1 after ReLU
   std::array<std::size_t, 4> decoder_col{}, decoder_out{};  // decoder_out[3]: the reconstruction
   std::size_t forward_end = 0;
   std::size_t grad_a = 0, grad_b = 0, grad_col = 0;  // backward scratch, sized for the largest layer

@@ -24,7 +24,10 @@ struct RtSetupConfig {
   int cpu = -1;                          // -1: skip; else the CPU index to pin to
 };
 
-enum class RtStep : std::uint8_t { lock_memory, prefault_stack, fifo_priority, cpu_affinity };
+enum class RtStep : std::uint8_t { lock_memory,
+                                   prefault_stack,
+                                   fifo_priority,
+                                   cpu_affinity };
 
 enum class RtOutcome : std::uint8_t {
   done,

@@ -14,8 +14,8 @@ namespace erm::base {
 template <class T>
 class Expected {
  public:
-  Expected(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design, as base::Result
-  static Expected success(T value) { return Expected(std::move(value)); }
+  Expected(T value) : value_(std::move(value)) {}                          // NOLINT: implicit by design, as base::Result
+  static Expected success(T value) { return Expected(std::move(value)); }  // NOLINT(performance-unnecessary-value-param): moved
   static Expected failure(std::string message) {
     Expected e;
     e.error_ = std::move(message);

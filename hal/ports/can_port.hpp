@@ -10,12 +10,14 @@
 namespace erm::hal {
 
 // ISO 11898-1 fault confinement, as the controller reports it.
-enum class CanBusState : std::uint8_t { error_active, error_passive, bus_off };
+enum class CanBusState : std::uint8_t { error_active,
+                                        error_passive,
+                                        bus_off };
 
 struct CanErrorState {
   CanBusState bus_state = CanBusState::error_active;
-  std::uint32_t tx_errors = 0;     // frames the port failed to queue or send
-  std::uint32_t rx_overruns = 0;   // frames lost because the receive queue was full
+  std::uint32_t tx_errors = 0;    // frames the port failed to queue or send
+  std::uint32_t rx_overruns = 0;  // frames lost because the receive queue was full
 };
 
 class CanPort {

@@ -20,7 +20,11 @@ namespace erm::codec {
 
 inline constexpr std::uint8_t kAliveCounterModulo = 16;
 
-enum class CounterVerdict : std::uint8_t { initial, ok, ok_some_lost, repeated, wrong_sequence };
+enum class CounterVerdict : std::uint8_t { initial,
+                                           ok,
+                                           ok_some_lost,
+                                           repeated,
+                                           wrong_sequence };
 
 constexpr bool accepted(CounterVerdict verdict) noexcept {
   return verdict == CounterVerdict::initial || verdict == CounterVerdict::ok ||

@@ -86,12 +86,17 @@ DecodeError check_payload(const hal::CanFrame& frame, std::uint32_t id) noexcept
       return any_set(frame, 4, 5) ? DecodeError::reserved_not_zero : DecodeError::none;
     case kTestTriggerId:
       return (frame.data[0] & 0xFEU) != 0 || any_set(frame, 1, 5) ? DecodeError::reserved_not_zero
-                                                                   : DecodeError::none;
+                                                                  : DecodeError::none;
     case kActuatorCommandId:
       return frame.data[4] > kSupervisorFailsafe || frame.data[5] > kMaxResponseStep
                  ? DecodeError::value_out_of_range
                  : DecodeError::none;
     case kVehicleStatusId: return DecodeError::none;  // every bit is a signal
+    case kErmStatusId: {
+      const std::uint8_t state = frame.data[4] & 0x03U;
+      const std::uint8_t step = static_cast<std::uint8_t>((frame.data[4] >> 2) & 0x1FU);
+      return state > kSupervisorFailsafe || step > kMaxResponseStep ? DecodeError::value_out_of_range : DecodeError::none;
+    }
     default:
       return DecodeError::unknown_message;
   }
@@ -117,7 +122,7 @@ const char* to_string(DecodeError error) noexcept {
 
 DecodeError check(const hal::CanFrame& frame, std::uint32_t expected_id) noexcept {
   if (expected_id != kPolicyCommandId && expected_id != kTestTriggerId && expected_id != kActuatorCommandId &&
-      expected_id != kVehicleStatusId) {
+      expected_id != kVehicleStatusId && expected_id != kErmStatusId) {
     return DecodeError::unknown_message;
   }
   if (frame.id != expected_id) return DecodeError::wrong_id;
@@ -157,6 +162,23 @@ hal::CanFrame encode(const hal::VehicleStatus& message, std::uint8_t alive_count
   return seal(frame, alive_counter);
 }
 
+hal::CanFrame encode(const ErmStatus& message, std::uint8_t alive_counter) noexcept {
+  hal::CanFrame frame = empty_frame(kErmStatusId);
+  const std::uint16_t error = std::isfinite(message.error)
+                                  ? static_cast<std::uint16_t>(quantize(message.error, kErrorResolution, 0, kErrorNotAvailable - 1))
+                                  : kErrorNotAvailable;
+  const std::uint16_t margin = std::isfinite(message.margin)
+                                   ? as_u16_bits(quantize(message.margin, kErrorResolution, kMarginNotAvailable + 1, 32767))
+                                   : as_u16_bits(kMarginNotAvailable);
+  put_u16(frame, 0, error);
+  put_u16(frame, 2, margin);
+  const auto state = std::min(message.supervisor_state, kSupervisorFailsafe);
+  const auto step = std::min(message.response_step, kMaxResponseStep);
+  frame.data[4] = static_cast<std::uint8_t>(state | (step << 2) | (message.detector_armed ? 0x80U : 0U));
+  frame.data[5] = static_cast<std::uint8_t>((message.faults & kFaultMask) | ((message.deadline_misses & 0x0FU) << 4));
+  return seal(frame, alive_counter);
+}
+
 base::Status decode(const hal::CanFrame& frame, PolicyCommand& out, std::uint8_t& alive_counter) noexcept {
   if (check(frame, kPolicyCommandId) != DecodeError::none) return base::Status::invalid_argument;
   out.action = get_action(frame);
@@ -186,6 +208,21 @@ base::Status decode(const hal::CanFrame& frame, hal::VehicleStatus& out, std::ui
   out.speed_mps = static_cast<double>(get_u16(frame, 0)) * kSpeedResolution_mps;
   out.yaw_rate_radps = as_signed(2) * kAngleResolution_rad;
   out.steering_angle_rad = as_signed(4) * kAngleResolution_rad;
+  alive_counter = frame.data[kAliveCounterByte];
+  return base::Status::ok;
+}
+
+base::Status decode(const hal::CanFrame& frame, ErmStatus& out, std::uint8_t& alive_counter) noexcept {
+  if (check(frame, kErmStatusId) != DecodeError::none) return base::Status::invalid_argument;
+  const std::uint16_t error = get_u16(frame, 0);
+  const auto margin = static_cast<std::int16_t>(get_u16(frame, 2));
+  out.error = error == kErrorNotAvailable ? std::nan("") : error * kErrorResolution;
+  out.margin = margin == kMarginNotAvailable ? std::nan("") : margin * kErrorResolution;
+  out.supervisor_state = frame.data[4] & 0x03U;
+  out.response_step = static_cast<std::uint8_t>((frame.data[4] >> 2) & 0x1FU);
+  out.detector_armed = (frame.data[4] & 0x80U) != 0;
+  out.faults = frame.data[5] & kFaultMask;
+  out.deadline_misses = static_cast<std::uint8_t>(frame.data[5] >> 4);
   alive_counter = frame.data[kAliveCounterByte];
   return base::Status::ok;
 }

@@ -1,6 +1,6 @@
 #pragma once
 // The CAN messages between erm and the vehicle (layouts also in erm.dbc and README.md).
-// All four: classic CAN, standard 11-bit ID, 8 data bytes, Intel (little-endian) signals, and the
+// All five: classic CAN, standard 11-bit ID, 8 data bytes, Intel (little-endian) signals, and the
 // same protection, after AUTOSAR E2E:
 //   byte 6 = alive counter 0..15 in the low nibble (high nibble 0),
 //   byte 7 = CRC-8 SAE J1850 over the data ID (the CAN ID, low byte then high byte) followed by
@@ -20,6 +20,7 @@ inline constexpr std::uint32_t kPolicyCommandId = 0x110;    // policy ECU -> erm
 inline constexpr std::uint32_t kTestTriggerId = 0x111;      // test bench -> erm: the manual trigger (the paper's 30 km/h tests)
 inline constexpr std::uint32_t kActuatorCommandId = 0x120;  // erm -> actuators: the action to apply
 inline constexpr std::uint32_t kVehicleStatusId = 0x130;    // vehicle -> erm: speed, yaw rate, steering angle
+inline constexpr std::uint32_t kErmStatusId = 0x140;        // erm -> bus: state, e_t, margin, faults (for loggers, the HMI)
 inline constexpr std::uint8_t kMessageLength = 8;
 
 inline constexpr std::uint8_t kAliveCounterByte = 6;
@@ -38,6 +39,19 @@ inline constexpr std::uint8_t kMaxResponseStep = 30;  // = executive::kMaxRespon
 inline constexpr double kSpeedResolution_mps = 0.01;
 inline constexpr double kAngleResolution_rad = 0.0001;
 
+// ErmStatus's scaling (erm.dbc): e_t u16 x 0.25 (0..16383.5; raw 0xFFFF: no e_t this tick),
+// the detection margin i16 x 0.25 (-8192..8191.5, clamped; raw -32768: none).
+inline constexpr double kErrorResolution = 0.25;
+inline constexpr std::uint16_t kErrorNotAvailable = 0xFFFF;
+inline constexpr std::int16_t kMarginNotAvailable = -32768;
+
+// ErmStatus's fault bits (bits 40..43).
+inline constexpr std::uint8_t kFaultFrameStale = 1U << 0;    // no fresh camera frame within its timeout
+inline constexpr std::uint8_t kFaultPolicyStale = 1U << 1;   // no valid policy command within its timeout
+inline constexpr std::uint8_t kFaultVehicleStale = 1U << 2;  // no valid vehicle status within its timeout
+inline constexpr std::uint8_t kFaultObservation = 1U << 3;   // a fresh frame gave no usable e_t
+inline constexpr std::uint8_t kFaultMask = 0x0F;
+
 struct PolicyCommand {
   hal::Action action{};
 };
@@ -52,15 +66,26 @@ struct ActuatorCommand {
   std::uint8_t response_step = 0;  // i = 1..N while responding, else 0
 };
 
+// What erm reports on the bus every tick, after its actuator command.
+struct ErmStatus {
+  std::uint8_t supervisor_state = kSupervisorFailsafe;
+  std::uint8_t response_step = 0;  // i = 1..N while responding, else 0
+  double error = 0.0;              // e_t (METHOD.md D1's unit); NaN: none this tick
+  double margin = 0.0;             // the detector's margin over ULe; NaN: none (window not full)
+  bool detector_armed = false;
+  std::uint8_t faults = 0;           // kFault* bits
+  std::uint8_t deadline_misses = 0;  // ticks that ended after their deadline, counted mod 16
+};
+
 // Why a decoder refused a frame, for tests and logs; the first failing check is reported, in
 // this order.
 enum class DecodeError : std::uint8_t {
   none,
-  unknown_message,      // expected_id is not one of ours
+  unknown_message,  // expected_id is not one of ours
   wrong_id,
   extended_id,
-  not_classic,          // FD format or bit-rate switch
-  wrong_length,         // length != 8
+  not_classic,   // FD format or bit-rate switch
+  wrong_length,  // length != 8
   crc_mismatch,
   counter_high_nibble,  // byte 6 above 15
   reserved_not_zero,    // a reserved bit or byte is set
@@ -82,6 +107,7 @@ hal::CanFrame encode(const PolicyCommand& message, std::uint8_t alive_counter) n
 hal::CanFrame encode(const TestTrigger& message, std::uint8_t alive_counter) noexcept;
 hal::CanFrame encode(const ActuatorCommand& message, std::uint8_t alive_counter) noexcept;
 hal::CanFrame encode(const hal::VehicleStatus& message, std::uint8_t alive_counter) noexcept;
+hal::CanFrame encode(const ErmStatus& message, std::uint8_t alive_counter) noexcept;
 
 // Decoders: ok and `out`/`alive_counter` written, or invalid_argument and both untouched. The
 // sequence check of the counter is the caller's (AliveCounterCheck): it needs per-sender state.
@@ -89,5 +115,6 @@ base::Status decode(const hal::CanFrame& frame, PolicyCommand& out, std::uint8_t
 base::Status decode(const hal::CanFrame& frame, TestTrigger& out, std::uint8_t& alive_counter) noexcept;
 base::Status decode(const hal::CanFrame& frame, ActuatorCommand& out, std::uint8_t& alive_counter) noexcept;
 base::Status decode(const hal::CanFrame& frame, hal::VehicleStatus& out, std::uint8_t& alive_counter) noexcept;
+base::Status decode(const hal::CanFrame& frame, ErmStatus& out, std::uint8_t& alive_counter) noexcept;
 
 }  // namespace erm::codec

@@ -1,5 +1,7 @@
 #include "runtime/ecu/ecu.hpp"
 
+#include <limits>
+
 #include "runtime/codec/messages.hpp"
 
 namespace erm::ecu {
@@ -18,7 +20,7 @@ base::Status Ecu::configure(const executive::SupervisorConfig& config) noexcept 
   return supervisor_.configure(config);
 }
 
-executive::TickOutput Ecu::tick() noexcept {
+executive::TickOutput Ecu::tick(std::uint64_t deadline_misses) noexcept {
   read_camera();
   read_bus();
   executive::TickInputs in;
@@ -31,6 +33,7 @@ executive::TickOutput Ecu::tick() noexcept {
   in.vehicle_timestamp = vehicle_received_;
   const executive::TickOutput out = supervisor_.tick(in);
   send_actuator_command(out);
+  send_status(out, deadline_misses);
   return out;
 }
 
@@ -113,6 +116,30 @@ void Ecu::send_actuator_command(const executive::TickOutput& out) noexcept {
   } else {
     ++counters_.actuator_send_failed;
     if (status == base::Status::io_error) ++counters_.bus_faults;
+  }
+}
+
+// After the actuator command, so that a full queue costs the status, never the command.
+void Ecu::send_status(const executive::TickOutput& out, std::uint64_t deadline_misses) noexcept {
+  using executive::TickFlag;
+  const auto fault = [&](TickFlag flag, std::uint8_t bit) { return has(out.flags, flag) ? bit : std::uint8_t{0}; };
+  codec::ErmStatus status;
+  status.supervisor_state = static_cast<std::uint8_t>(out.state);
+  status.response_step = static_cast<std::uint8_t>(out.response_step);
+  status.error = out.error;  // NaN on a tick without e_t
+  status.margin = has(out.flags, TickFlag::detector_ready) ? out.margin : std::numeric_limits<double>::quiet_NaN();
+  status.detector_armed = has(out.flags, TickFlag::detector_armed);
+  status.faults = static_cast<std::uint8_t>(fault(TickFlag::frame_stale, codec::kFaultFrameStale) |
+                                            fault(TickFlag::policy_stale, codec::kFaultPolicyStale) |
+                                            fault(TickFlag::vehicle_stale, codec::kFaultVehicleStale) |
+                                            fault(TickFlag::observation_fault, codec::kFaultObservation));
+  status.deadline_misses = static_cast<std::uint8_t>(deadline_misses % 16);
+  const base::Status sent = bus_.try_send(codec::encode(status, erm_status_counter_.next()));
+  if (sent == base::Status::ok) {
+    ++counters_.status_sent;
+  } else {
+    ++counters_.status_send_failed;
+    if (sent == base::Status::io_error) ++counters_.bus_faults;
   }
 }
 

@@ -24,18 +24,20 @@ namespace erm::ecu {
 
 // What the node saw on its ports, for telemetry and tests. Counts only grow.
 struct PortCounters {
-  std::uint64_t frames_received = 0;      // camera frames taken from the camera port
-  std::uint64_t camera_faults = 0;        // ticks on which the camera port reported io_error
-  std::uint64_t policy_accepted = 0;      // policy commands that passed every check
-  std::uint64_t trigger_accepted = 0;     // test-trigger messages that passed every check
-  std::uint64_t status_accepted = 0;      // vehicle-status messages that passed every check
-  std::uint64_t rejected_format = 0;      // our IDs, but wrong length, flags, CRC or reserved bits
-  std::uint64_t rejected_counter = 0;     // alive counter repeated or out of sequence
-  std::uint64_t counter_gaps = 0;         // accepted with frames lost in between
-  std::uint64_t foreign_frames = 0;       // IDs that are not ours (ignored)
-  std::uint64_t bus_faults = 0;           // receive or send calls that reported io_error
+  std::uint64_t frames_received = 0;   // camera frames taken from the camera port
+  std::uint64_t camera_faults = 0;     // ticks on which the camera port reported io_error
+  std::uint64_t policy_accepted = 0;   // policy commands that passed every check
+  std::uint64_t trigger_accepted = 0;  // test-trigger messages that passed every check
+  std::uint64_t status_accepted = 0;   // vehicle-status messages that passed every check
+  std::uint64_t rejected_format = 0;   // our IDs, but wrong length, flags, CRC or reserved bits
+  std::uint64_t rejected_counter = 0;  // alive counter repeated or out of sequence
+  std::uint64_t counter_gaps = 0;      // accepted with frames lost in between
+  std::uint64_t foreign_frames = 0;    // IDs that are not ours (ignored)
+  std::uint64_t bus_faults = 0;        // receive or send calls that reported io_error
   std::uint64_t actuator_sent = 0;
-  std::uint64_t actuator_send_failed = 0; // queue full or bus fault: that tick's command is lost
+  std::uint64_t actuator_send_failed = 0;  // queue full or bus fault: that tick's command is lost
+  std::uint64_t status_sent = 0;           // ErmStatus frames
+  std::uint64_t status_send_failed = 0;
 };
 
 class Ecu final : public executive::PeriodicTask {
@@ -50,8 +52,9 @@ class Ecu final : public executive::PeriodicTask {
   base::Status configure(const executive::SupervisorConfig& config) noexcept;
 
   // One tick at clock.now(): ports in, supervisor, actuator command out.
-  executive::TickOutput tick() noexcept;
-  void run(const executive::TickTiming&) noexcept override { (void)tick(); }
+  // Then ErmStatus, with `deadline_misses` (the loop's count of ticks that ended late).
+  executive::TickOutput tick(std::uint64_t deadline_misses = 0) noexcept;
+  void run(const executive::TickTiming& timing) noexcept override { (void)tick(timing.deadline_misses); }
 
   executive::Supervisor& supervisor() noexcept { return supervisor_; }
   const PortCounters& counters() const noexcept { return counters_; }
@@ -60,6 +63,7 @@ class Ecu final : public executive::PeriodicTask {
   void read_camera() noexcept;
   void read_bus() noexcept;
   void send_actuator_command(const executive::TickOutput& out) noexcept;
+  void send_status(const executive::TickOutput& out, std::uint64_t deadline_misses) noexcept;
 
   executive::Supervisor supervisor_;
   hal::CameraSource& camera_;
@@ -77,6 +81,7 @@ class Ecu final : public executive::PeriodicTask {
   codec::AliveCounterCheck status_counter_;
   codec::AliveCounterCheck trigger_counter_;
   codec::AliveCounter actuator_counter_;
+  codec::AliveCounter erm_status_counter_;
   PortCounters counters_{};
 };
 

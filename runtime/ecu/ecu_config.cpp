@@ -98,6 +98,8 @@ Parameter responder_choice() {
 
 const std::vector<Parameter>& table() {
   using bo::FirstAction;
+  // One parameter per call, aligned by hand (clang-format breaks calls with lambda arguments badly).
+  // clang-format off
   static const std::vector<Parameter> parameters = {
       {"model.path", "", "the VAE: .ermq = int8 (the default), .safetensors = float", "file",
        [](EcuConfig& c, std::string_view t) {
@@ -159,6 +161,7 @@ const std::vector<Parameter>& table() {
              +[](EcuConfig& c) -> int& { return c.fifo_priority; }),
       number("rt.cpu", "", -1, 1023, "CPU to pin the tick to (-1 = any)", +[](EcuConfig& c) -> int& { return c.cpu; }),
   };
+  // clang-format on
   return parameters;
 }
 

@@ -23,7 +23,7 @@ namespace erm::ecu {
 
 struct EcuConfig {
   std::string model_path = "runtime/models/vae.ermq";  // .ermq: int8 (default); .safetensors: float
-  std::string responder = "bo";                       // a name of bo::responder_registry()
+  std::string responder = "bo";                        // a name of bo::responder_registry()
   std::uint64_t responder_seed = 1;
   // detector.ule starts unset (0): it belongs to the place the vehicle drives (per location,
   // calibrated with the model); validate() refuses a configuration without one.

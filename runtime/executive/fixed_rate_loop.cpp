@@ -24,6 +24,7 @@ TickTiming FixedRateLoop::run_once(PeriodicTask& task) noexcept {
   TickTiming timing;
   timing.index = stats_.ticks;
   timing.release = next_release_;
+  timing.deadline_misses = stats_.overruns;
   clock_.sleep_until(timing.release);
   timing.start = clock_.now();
   task.run(timing);

@@ -20,11 +20,12 @@
 namespace erm::executive {
 
 struct TickTiming {
-  std::uint64_t index = 0;   // 0, 1, ... ticks run by this loop
-  hal::TimePoint release{};  // the period boundary this tick was released at
-  hal::TimePoint start{};    // when it started (>= release; later if the wake-up was late)
-  hal::TimePoint end{};      // when the task returned
-  std::uint64_t skipped = 0;  // releases skipped after this tick (0 unless it overran)
+  std::uint64_t index = 0;            // 0, 1, ... ticks run by this loop
+  hal::TimePoint release{};           // the period boundary this tick was released at
+  hal::TimePoint start{};             // when it started (>= release; later if the wake-up was late)
+  hal::TimePoint end{};               // when the task returned
+  std::uint64_t skipped = 0;          // releases skipped after this tick (0 unless it overran)
+  std::uint64_t deadline_misses = 0;  // earlier ticks of this loop that ended after their deadline
 };
 
 class PeriodicTask {

@@ -3,6 +3,7 @@
 // this interface, so the int8 VAE (the firmware's default), the float VAE (selectable) and the
 // tests' fakes are interchangeable -- one virtual call per tick, no std::function.
 
+#include <type_traits>
 #include <utility>
 
 #include "hal/base/status.hpp"
@@ -45,8 +46,11 @@ template <class Vae>
 class OwnedVaeObservation final : public ObservationModel {
  public:
   // Builds the VAE in place from what its constructor takes (the model, or its parameters).
+  // Never a copy or move: the adapter refers to this object's own VAE.
   template <class Arg>
-  explicit OwnedVaeObservation(Arg&& arg) : vae_(std::forward<Arg>(arg)), adapter_(vae_) {}
+  requires(!std::is_same_v<std::remove_cvref_t<Arg>, OwnedVaeObservation>) explicit OwnedVaeObservation(Arg&& arg) : vae_(std::forward<Arg>(arg)), adapter_(vae_) {}
+  OwnedVaeObservation(const OwnedVaeObservation&) = delete;
+  OwnedVaeObservation& operator=(const OwnedVaeObservation&) = delete;
   base::Result<double> reconstruction_error(const hal::Image& frame) noexcept override {
     return adapter_.reconstruction_error(frame);
   }

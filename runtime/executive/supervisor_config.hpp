@@ -26,7 +26,7 @@ struct SupervisorConfig {
   std::size_t recovery_ticks = 10;
 };
 
-inline constexpr std::size_t kMaxResponseSteps = 30;      // the GP's capacity
+inline constexpr std::size_t kMaxResponseSteps = 30;  // the GP's capacity
 inline constexpr std::int64_t kMaxTimeoutMs = 10'000;
 inline constexpr std::size_t kMaxRecoveryTicks = 1'000;
 

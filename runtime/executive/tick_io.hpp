@@ -35,11 +35,11 @@ enum class TickFlag : std::uint16_t {
   policy_not_finite = 1u << 3,
   observation_fault = 1u << 4,  // no usable e_t from a fresh frame
   responder_fault = 1u << 5,
-  manual_trigger = 1u << 6,     // a rising edge was seen this tick (acted on or not)
-  detector_ready = 1u << 7,     // the detector's window was full this tick
-  detector_fired = 1u << 8,     // the detector predicts an emergency (acted on only when armed)
-  vehicle_stale = 1u << 9,      // no vehicle status within vehicle_timeout_ms, or an implausible one
-  detector_armed = 1u << 10,    // the window held steady driving (detector_arming.hpp)
+  manual_trigger = 1u << 6,   // a rising edge was seen this tick (acted on or not)
+  detector_ready = 1u << 7,   // the detector's window was full this tick
+  detector_fired = 1u << 8,   // the detector predicts an emergency (acted on only when armed)
+  vehicle_stale = 1u << 9,    // no vehicle status within vehicle_timeout_ms, or an implausible one
+  detector_armed = 1u << 10,  // the window held steady driving (detector_arming.hpp)
 };
 inline constexpr std::size_t kTickFlagCount = 11;
 
@@ -49,15 +49,15 @@ const char* to_string(TickFlag flag) noexcept;
 TickFlag tick_flag(std::size_t index) noexcept;  // index < kTickFlagCount: the flag with bit `index`
 
 struct TickOutput {
-  std::uint64_t tick = 0;        // 0, 1, ... since configure()/reset()
-  hal::TimePoint now{};          // TickInputs::now
-  hal::Action action = hal::kSafeAction;  // apply this; always in [0, 1]^2
+  std::uint64_t tick = 0;                                   // 0, 1, ... since configure()/reset()
+  hal::TimePoint now{};                                     // TickInputs::now
+  hal::Action action = hal::kSafeAction;                    // apply this; always in [0, 1]^2
   double error = std::numeric_limits<double>::quiet_NaN();  // e_t; NaN when there was none
-  double margin = 0.0;           // the detector's margin (0 unless it ran with a full window)
-  std::uint32_t compute_us = 0;  // the tick's own compute time (0 without a compute clock)
-  std::uint16_t response_step = 0;  // i = 1..N when the responder ran this tick, else 0
-  std::uint16_t flags = 0;       // TickFlag bits
-  SupervisorState state = SupervisorState::failsafe;  // the state whose rule chose `action`
+  double margin = 0.0;                                      // the detector's margin (0 unless it ran with a full window)
+  std::uint32_t compute_us = 0;                             // the tick's own compute time (0 without a compute clock)
+  std::uint16_t response_step = 0;                          // i = 1..N when the responder ran this tick, else 0
+  std::uint16_t flags = 0;                                  // TickFlag bits
+  SupervisorState state = SupervisorState::failsafe;        // the state whose rule chose `action`
   base::Status responder_status = base::Status::ok;
 };
 

@@ -43,10 +43,19 @@ class TownMap;  // sim/world/town_map.hpp; not included here (see episode_setup.
 // town_map.hpp next to scenario.hpp.
 const TownMap& nominal_town();
 
-enum class Driver : std::uint8_t { policy, responder };
-enum class HitKind : std::uint8_t { obstacle, building, pole, tree };
+enum class Driver : std::uint8_t { policy,
+                                   responder };
+enum class HitKind : std::uint8_t { obstacle,
+                                    building,
+                                    pole,
+                                    tree };
 // elapsed: an obstacle-free drive's time ran out, or (first-campaign rule) a run's.
-enum class EndReason : std::uint8_t { running, collision, stopped, passed, held_up, elapsed };
+enum class EndReason : std::uint8_t { running,
+                                      collision,
+                                      stopped,
+                                      passed,
+                                      held_up,
+                                      elapsed };
 
 // When a run with an obstacle ends, and whether that is a success (see the file comment).
 struct EndRule {
@@ -86,7 +95,7 @@ struct TickRecord {
   double speed_mps = 0.0;
   hal::Action action;  // as applied (sanitised)
   Driver driver = Driver::policy;
-  double lane_error_m = 0.0;  // rear axle from the ego lane's centre, left of +s positive
+  double lane_error_m = 0.0;                                     // rear axle from the ego lane's centre, left of +s positive
   double clearance_m = std::numeric_limits<double>::infinity();  // to the obstacle; inf without one
 };
 

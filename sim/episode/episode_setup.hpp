@@ -35,7 +35,7 @@ struct EpisodeSetup {
   double start_distance_m = 0.0;             // drawn: along the ego lane, ego centre to obstacle centre
   double target_speed_mps = 0.0;             // drawn: the autopilot's set speed and the initial speed
   double episode_s = 0.0;
-  double manual_trigger_distance_m = 0.0;    // along the ego lane, centre to centre
+  double manual_trigger_distance_m = 0.0;  // along the ego lane, centre to centre
 };
 
 EpisodeSetup make_setup(const Scenario& scenario, const ScenarioDraw& draw);

@@ -20,15 +20,15 @@ struct CampaignConfig {
   int replications = 0;                 // per scenario and responder; 0 = the paper's (Table D2)
   std::uint64_t seed = 1;
   unsigned jobs = 2;
-  std::string model_path;               // .ermq or .safetensors, loaded once per thread
-  std::map<char, double> ule;           // per location (Test 1)
-  bo::ResponderConfig bo{};             // the GP-UCB responder's free choices
+  std::string model_path;                   // .ermq or .safetensors, loaded once per thread
+  std::map<char, double> ule;               // per location (Test 1)
+  bo::ResponderConfig bo{};                 // the GP-UCB responder's free choices
   double manual_trigger_distance_m = -1.0;  // Test 2; negative: each scenario file's
-  EndRule end_rule = EndRule::paper();                                           // RunSpec's
-  executive::ArmingConfig arming{};                                              // RunSpec's
-  VehicleParams vehicle{};                                                       // RunSpec's
-  bool camera_sees_obstacle = true;                                              // RunSpec's
-  bool camera_sees_poles = true;                                                 // RunSpec's
+  EndRule end_rule = EndRule::paper();      // RunSpec's
+  executive::ArmingConfig arming{};         // RunSpec's
+  VehicleParams vehicle{};                  // RunSpec's
+  bool camera_sees_obstacle = true;         // RunSpec's
+  bool camera_sees_poles = true;            // RunSpec's
 };
 
 // Runs in a fixed order (scenario, responder, replication) whatever the thread count; `progress`

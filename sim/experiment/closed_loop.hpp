@@ -33,7 +33,8 @@ namespace erm::sim {
 // e_t of a camera frame: the float or the int8 VAE (runtime/host/model_io/observation_loader.hpp), or a test's fake.
 using ErrorModel = executive::ObservationModel;
 
-enum class TriggerMode : std::uint8_t { detector, manual };
+enum class TriggerMode : std::uint8_t { detector,
+                                        manual };
 
 struct RunSpec {
   const Scenario* scenario = nullptr;
@@ -41,8 +42,8 @@ struct RunSpec {
   std::uint32_t replication = 0;
   double target_speed_kmh = 20.0;
   TriggerMode trigger = TriggerMode::detector;
-  double ule = 0.0;  // detector threshold (Test 1)
-  std::string responder;  // a name of sim::responder_registry(), e.g. bo
+  double ule = 0.0;          // detector threshold (Test 1)
+  std::string responder;     // a name of sim::responder_registry(), e.g. bo
   bo::ResponderConfig bo{};  // the GP-UCB responder's settings (its seed is set per run)
   // Test 2's trigger, along the lane, centre to centre; negative: the scenario file's. Another
   // distance is a sensitivity study, not the paper's protocol.
@@ -69,13 +70,13 @@ struct RunRecord {
   double target_speed_kmh = 0.0;
   std::uint32_t replication = 0;
   bool success = false;
-  std::string end;               // stopped, passed, held_up, collision (elapsed: first-campaign rule)
-  std::string collision_with;    // when end == collision
+  std::string end;             // stopped, passed, held_up, collision (elapsed: first-campaign rule)
+  std::string collision_with;  // when end == collision
   double collision_speed_mps = 0.0;
   bool triggered = false;
   int responses = 0;
-  std::uint32_t trigger_tick = 0;   // the first trigger
-  ObstacleDistance at_trigger{};    // the episode's, at the first trigger
+  std::uint32_t trigger_tick = 0;  // the first trigger
+  ObstacleDistance at_trigger{};   // the episode's, at the first trigger
   ObstacleDistance last_trigger_distance{};
   double min_clearance_m = 0.0;
   std::vector<double> response_errors;  // e_t at steps 1..N of the last response
@@ -83,8 +84,8 @@ struct RunRecord {
   // ticks and over the monitoring ticks: the difference is the responder's step.
   double response_tick_us_mean = 0.0, monitor_tick_us_mean = 0.0, response_tick_us_max = 0.0;
   std::uint32_t ticks = 0;
-  ScenarioDraw draw;               // where the obstacle stood, the lighting (for plots)
-  std::vector<TickRecord> path;    // only with RunSpec::keep_path
+  ScenarioDraw draw;             // where the obstacle stood, the lighting (for plots)
+  std::vector<TickRecord> path;  // only with RunSpec::keep_path
 };
 
 // Runs `spec` to the end. The responder: spec.responder of sim::responder_registry(), made

@@ -53,8 +53,7 @@ struct GapBand {
   const char* label;
   double below_m;
 };
-constexpr GapBand kGapBands[] = {{"< 2 m", 2.0}, {"2–4 m", 4.0}, {"4–8 m", 8.0}, {"8–20 m", 20.0},
-                                 {"≥ 20 m", std::numeric_limits<double>::infinity()}};
+constexpr GapBand kGapBands[] = {{"< 2 m", 2.0}, {"2–4 m", 4.0}, {"4–8 m", 8.0}, {"8–20 m", 20.0}, {"≥ 20 m", std::numeric_limits<double>::infinity()}};
 constexpr std::size_t kBandCount = std::size(kGapBands);
 
 // successes / runs per band for `responder`; the last entry: the runs that never triggered.
@@ -123,9 +122,10 @@ std::string quartiles(const std::vector<double>& sorted) {
 void write_paired_table(std::ostream& out, const std::vector<HeldAction>& held, const HeldAction& pick,
                         const std::vector<RunRecord>& records) {
   out << "\nIn the same draws (scenario and replication), how often each held action that succeeded showed a lower "
-         "early error-rate than the pick (" << pick.responder << "):\n\n"
-         "| held action | success % | shared draws | rate below the pick's | its successes | of them below the pick's |\n"
-         "|---|---|---|---|---|---|\n";
+         "early error-rate than the pick ("
+      << pick.responder << "):\n\n"
+                           "| held action | success % | shared draws | rate below the pick's | its successes | of them below the pick's |\n"
+                           "|---|---|---|---|---|---|\n";
   for (const HeldAction& h : held) {
     if (h.success_pct <= 0.0 || h.responder == pick.responder) continue;
     const PairedWithPick p = compare_in_same_draws(records, h.responder, pick.responder);
@@ -345,29 +345,39 @@ void write_markdown(std::ostream& out, const CampaignConfig& config, const Campa
 void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSummary& s,
                 const std::vector<RunRecord>& records, double wall_s) {
   cli::JsonWriter json(os);
+  // Builder chains are wrapped by hand: with no column limit clang-format would join them.
+  // clang-format off
   json.begin_object().field("format", "erm-campaign/1").field("test", to_string(config.test)).field("speed_kmh", target_speed_kmh(config.test))
       .field("trigger", manual_trigger(config.test) ? "manual" : "detector").field("seed", config.seed)
       .field("model", config.model_path).field("wall_s", wall_s)
       .field("manual_trigger_distance_m", config.manual_trigger_distance_m)
       .field("end_rule", config.end_rule.passing_ends ? "paper" : "first-campaign");
+  // clang-format on
+  // clang-format off
   json.key("actuators").begin_object().field("throttle_lag_s", config.vehicle.throttle_lag_s)
       .field("brake_lag_s", config.vehicle.brake_lag_s).field("steer_lag_s", config.vehicle.steer_lag_s)
       .field("max_steer_rate_radps", config.vehicle.max_steer_rate_radps).end_object();
+  // clang-format on
   const bo::ResponderConfig& b = config.bo;
+  // clang-format off
   json.key("bo_config").begin_object().field("first_action", bo::to_string(b.first_action))
       .field("length_scale", b.gp.kernel.length_scales[0]).field("smoothing_window", static_cast<std::uint64_t>(b.smoothing.window))
       .field("gp_mean", gp::to_string(b.gp.mean_kind)).field("centred_targets", b.centre_targets)
       .field("hold_ticks", static_cast<std::uint64_t>(b.hold_ticks))
       .field("fit_iterations", static_cast<std::uint64_t>(b.fit_hyperparameters ? b.fit_iterations : 0))
       .field("error_scale", b.error_scale).end_object();
+  // clang-format on
   json.field("arming", config.arming.require_steady ? "steady" : "window-full")
-      .field("camera_sees_obstacle", config.camera_sees_obstacle).field("camera_sees_poles", config.camera_sees_poles);
+      .field("camera_sees_obstacle", config.camera_sees_obstacle)
+      .field("camera_sees_poles", config.camera_sees_poles);
   json.key("summary").begin_object();
   for (std::size_t j = 0; j < s.responders.size(); ++j) {
     const auto centre = cli::summarize(trigger_distances(records, s.responders[j], false));
     const auto gap = cli::summarize(trigger_distances(records, s.responders[j], true));
+    // clang-format off
     json.key(s.responders[j]).begin_object().field("success_pct", s.average_pct[j])
         .field("trigger_centre_m_p50", centre.median).field("trigger_bumper_gap_m_p50", gap.median);
+    // clang-format on
     const auto rates = early_error_rates(records, s.responders[j], -1);
     json.field("early_error_rate_p50", rates.empty() ? 0.0 : cli::quantile_sorted(rates, 0.5)).end_object();
   }
@@ -379,43 +389,51 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
     for (const HeldAction& h : held) {
       if (h.responder == pick.responder) continue;
       const PairedWithPick p = compare_in_same_draws(records, h.responder, pick.responder);
+      // clang-format off
       json.begin_object().field("responder", h.responder).field("shared_draws", p.draws).field("rate_below_pick", p.below)
           .field("successes", p.successes).field("successes_below_pick", p.successes_below).end_object();
+      // clang-format on
     }
     json.end_array();
   }
   if (!s.false_alarms.empty()) {
     json.key("false_alarms").begin_array();
     for (const FalseAlarms& f : s.false_alarms)
+      // clang-format off
       json.begin_object().field("approach", f.label).field("drives", f.drives).field("fired", f.fired)
           .field("fired_pct", f.fired_pct()).field("first_fire_centre_m_p50", f.first_fire_centre_m_p50).end_object();
+    // clang-format on
     json.end_array();
   }
   if (!s.obstacle_shares.empty()) {
     json.key("obstacle_share").begin_array();
     for (const ObstacleShare& o : s.obstacle_shares)
+      // clang-format off
       json.begin_object().field("responder", o.responder).field("runs", o.pairs).field("early_rate_seen_p50", o.seen_p50)
           .field("early_rate_unseen_p50", o.unseen_p50).field("share_p25", o.share_p25).field("share_p50", o.share_p50)
           .field("share_p75", o.share_p75).end_object();
+    // clang-format on
     json.end_array();
   }
   json.key("scenarios").begin_array();
   for (std::size_t i = 0; i < s.scenario_ids.size(); ++i) {
     json.begin_object().field("id", s.scenario_ids[i]);
-    json.key("paper").begin_object().field("bo_pct", paper_success_pct(config, i, true))
-        .field("random_pct", paper_success_pct(config, i, false)).end_object();
+    json.key("paper").begin_object().field("bo_pct", paper_success_pct(config, i, true)).field("random_pct", paper_success_pct(config, i, false)).end_object();
     for (std::size_t j = 0; j < s.responders.size(); ++j) {
       const CellSummary& c = s.cells[i][j];
       const Interval ci = wilson_95(c.successes, c.runs);
+      // clang-format off
       json.key(s.responders[j]).begin_object().field("success_pct", c.success_pct()).field("successes", c.successes)
           .field("runs", c.runs).field("triggered", c.triggered).field("wilson95_lo_pct", 100 * ci.lo)
           .field("wilson95_hi_pct", 100 * ci.hi).end_object();
+      // clang-format on
     }
     json.end_object();
   }
   json.end_array();
   json.key("runs").begin_array();
   for (const auto& r : records) {
+    // clang-format off
     json.begin_object().field("scenario", r.scenario_id).field("responder", r.responder)
         .field("replication", static_cast<std::uint64_t>(r.replication)).field("success", r.success).field("end", r.end)
         .field("collision_with", r.collision_with).field("collision_speed_mps", r.collision_speed_mps)
@@ -427,6 +445,7 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
         .field("response_tick_us_mean", r.response_tick_us_mean).field("response_tick_us_max", r.response_tick_us_max)
         .field("monitor_tick_us_mean", r.monitor_tick_us_mean)
         .field("ticks", static_cast<std::uint64_t>(r.ticks));
+    // clang-format on
     json.key("response_errors").begin_array();
     for (double e : r.response_errors) json.value(e);
     json.end_array().end_object();

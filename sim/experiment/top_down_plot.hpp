@@ -13,10 +13,10 @@ namespace erm::sim {
 
 struct TopDownRun {
   const Scenario* scenario = nullptr;
-  ScenarioDraw draw;                 // where the obstacle stood in this run
-  std::vector<TickRecord> path;      // the episode's time series
+  ScenarioDraw draw;             // where the obstacle stood in this run
+  std::vector<TickRecord> path;  // the episode's time series
   bool collided = false;
-  std::string title;                 // drawn in the top-left corner (upper case reads best)
+  std::string title;  // drawn in the top-left corner (upper case reads best)
 };
 
 // Writes the PNG (throws cli::InputError if it cannot); the window is the path and the

@@ -25,9 +25,9 @@ namespace erm::sim {
 
 struct PlantCounters {
   std::uint64_t actuator_accepted = 0;
-  std::uint64_t actuator_rejected = 0;   // format, CRC or alive counter
-  std::uint64_t actuator_missing = 0;    // ticks without an accepted command: safe state applied
-  std::uint64_t send_failed = 0;         // policy, status or trigger frames the bus refused
+  std::uint64_t actuator_rejected = 0;  // format, CRC or alive counter
+  std::uint64_t actuator_missing = 0;   // ticks without an accepted command: safe state applied
+  std::uint64_t send_failed = 0;        // policy, status or trigger frames the bus refused
 };
 
 class VehiclePlant {

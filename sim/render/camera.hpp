@@ -62,7 +62,7 @@ inline Ray3 camera_ray(const CameraFrame& f, double col, double row) noexcept {
   constexpr double kHalfH = 0.5 * static_cast<double>(hal::kImageHeight);
   const double u = (col - kHalfW) / kHalfW * f.tan_half_fov;
   const double v = (kHalfH - row) / kHalfW * f.tan_half_fov;  // square pixels
-  const Vec3 a = f.forward + u * f.right + v * f.up;  // never zero: forward is a unit vector
+  const Vec3 a = f.forward + u * f.right + v * f.up;          // never zero: forward is a unit vector
   return {f.origin, (1.0 / std::sqrt(dot(a, a))) * a};
 }
 

@@ -9,7 +9,8 @@
 namespace erm::sim {
 
 struct ObstaclePrimitive {
-  enum class Shape : std::uint8_t { box, cylinder };
+  enum class Shape : std::uint8_t { box,
+                                    cylinder };
   Shape shape = Shape::box;
   Box3 box;            // when shape == box
   Cylinder3 cylinder;  // when shape == cylinder

@@ -174,8 +174,8 @@ void Renderer::gather(const TownMap& map, std::span<const ObstaclePrimitive> obs
                      0.0};
   };
   auto cylinder = [](const Cylinder3& c, Vec3 colour) {
-    return Candidate{false,     c.centre,  1.0,    0.0, c.radius_m, 0.0,
-                     c.z_min_m, c.z_max_m, colour, 0.0, 0.0,        0.0};
+    return Candidate{false, c.centre, 1.0, 0.0, c.radius_m, 0.0,
+                     c.z_min_m, c.z_max_m, colour, 0.0, 0.0, 0.0};
   };
   for (std::size_t i = 0; i < found; ++i) {
     const ObjectRef ref = refs_[i];
@@ -256,7 +256,12 @@ void Renderer::bin_candidates() noexcept {
   double best = shade.max_distance_m;
   const Candidate* hit = nullptr;
   // The face of a box or cylinder a ray enters by (box faces in the box frame).
-  enum class Face : std::uint8_t { cap, plus_x, minus_x, plus_y, minus_y, side };
+  enum class Face : std::uint8_t { cap,
+                                   plus_x,
+                                   minus_x,
+                                   plus_y,
+                                   minus_y,
+                                   side };
   Face hit_face = Face::cap;
   // One reciprocal per ray serves the ground and every candidate's vertical extent (divisions
   // are the slowest arithmetic here).

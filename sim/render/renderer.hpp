@@ -105,7 +105,7 @@ class Renderer {
              std::size_t col) const noexcept;
 
   CameraConfig config_;
-  double view_tan_ = 1.0;             // tangent of the widest horizontal ray angle in the xy plane
+  double view_tan_ = 1.0;  // tangent of the widest horizontal ray angle in the xy plane
   // A ray through image point (u, v) (image-plane units, see camera_ray) has bearing
   // u / (cos(pitch) - v sin(pitch)); the divisor's range over the image:
   double bearing_divisor_lo_ = 1.0, bearing_divisor_hi_ = 1.0;
@@ -120,7 +120,6 @@ class Renderer {
   std::vector<std::uint16_t> bin_members_;
   std::array<std::size_t, kColumnBins> bin_counts_{};
   std::vector<double> haze_table_;  // see Shade::transmission
-
 };
 
 }  // namespace erm::sim

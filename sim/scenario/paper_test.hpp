@@ -9,7 +9,8 @@
 
 namespace erm::sim {
 
-enum class PaperTest : std::uint8_t { test1, test2 };
+enum class PaperTest : std::uint8_t { test1,
+                                      test2 };
 
 constexpr double target_speed_kmh(PaperTest test) noexcept { return test == PaperTest::test1 ? 20.0 : 30.0; }
 constexpr bool manual_trigger(PaperTest test) noexcept { return test == PaperTest::test2; }

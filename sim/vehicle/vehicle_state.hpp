@@ -11,14 +11,14 @@
 namespace erm::sim {
 
 struct VehicleState {
-  Pose2 pose;                   // rear-axle centre and heading, world frame
-  double speed_mps = 0.0;       // along the heading, never negative (the car does not reverse)
-  double steer_angle_rad = 0.0; // delivered road-wheel angle (lagged), left positive
-  double accel_mps2 = 0.0;      // mean longitudinal acceleration over the last substep
-  double yaw_rate_radps = 0.0;  // mean over the last substep
-  double throttle = 0.0;        // delivered throttle fraction in [0, 1] (lagged)
-  double brake = 0.0;           // delivered brake fraction in [0, 1] (lagged)
-  double odometer_m = 0.0;      // path length driven
+  Pose2 pose;                    // rear-axle centre and heading, world frame
+  double speed_mps = 0.0;        // along the heading, never negative (the car does not reverse)
+  double steer_angle_rad = 0.0;  // delivered road-wheel angle (lagged), left positive
+  double accel_mps2 = 0.0;       // mean longitudinal acceleration over the last substep
+  double yaw_rate_radps = 0.0;   // mean over the last substep
+  double throttle = 0.0;         // delivered throttle fraction in [0, 1] (lagged)
+  double brake = 0.0;            // delivered brake fraction in [0, 1] (lagged)
+  double odometer_m = 0.0;       // path length driven
 };
 
 // What the car's own sensors report of this state (CAN message VehicleStatus).

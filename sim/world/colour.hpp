@@ -12,9 +12,9 @@ namespace erm::sim {
 using hal::Rgb;
 
 struct Hsv {
-  double hue_deg = 0.0;    // [0, 360); 0 for greys
-  double saturation = 0.0; // [0, 1]
-  double value = 0.0;      // [0, 1]
+  double hue_deg = 0.0;     // [0, 360); 0 for greys
+  double saturation = 0.0;  // [0, 1]
+  double value = 0.0;       // [0, 1]
 };
 
 Hsv to_hsv(Rgb colour) noexcept;

@@ -9,7 +9,7 @@
 namespace erm::sim::cross_section {
 
 inline constexpr double kLaneWidth_m = 3.5;
-inline constexpr double kLaneCentre_m = 0.5 * kLaneWidth_m;  // 1.75
+inline constexpr double kLaneCentre_m = 0.5 * kLaneWidth_m;      // 1.75
 inline constexpr double kCarriagewayHalfWidth_m = kLaneWidth_m;  // two lanes, one each side
 
 // Dashed centre line: 0.12 m wide, 3 m dash then 6 m gap, phased from s = 0.

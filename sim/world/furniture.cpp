@@ -26,9 +26,19 @@ constexpr double kCentrelineSampleSpacing_m = 1.0;
 
 // Greys, beiges, browns and muted pastels: nothing saturated (see is_obstacle_like).
 constexpr std::array<Rgb, 13> kBuildingPalette{{
-    {200, 196, 188}, {150, 150, 150}, {110, 108, 105}, {214, 200, 170}, {180, 150, 120},
-    {140, 105, 80},  {120, 90, 70},   {190, 170, 185}, {170, 190, 200}, {200, 185, 150},
-    {175, 185, 165}, {225, 215, 200}, {160, 130, 125},
+    {200, 196, 188},
+    {150, 150, 150},
+    {110, 108, 105},
+    {214, 200, 170},
+    {180, 150, 120},
+    {140, 105, 80},
+    {120, 90, 70},
+    {190, 170, 185},
+    {170, 190, 200},
+    {200, 185, 150},
+    {175, 185, 165},
+    {225, 215, 200},
+    {160, 130, 125},
 }};
 constexpr std::array<Rgb, 3> kPolePalette{{{95, 97, 100}, {60, 62, 64}, {130, 130, 125}}};
 constexpr std::array<Rgb, 2> kTrunkPalette{{{92, 74, 58}, {80, 66, 54}}};
@@ -63,7 +73,8 @@ class Placer {
         static_cast<std::size_t>(std::ceil(road.length_m() / kCentrelineSampleSpacing_m));
     for (std::size_t k = 0; k < n; ++k) {
       centreline_.push_back(road.pose_at(road.length_m() * static_cast<double>(k) /
-                                         static_cast<double>(n)).position());
+                                         static_cast<double>(n))
+                                .position());
     }
     half_spacing_m_ = 0.5 * road.length_m() / static_cast<double>(n);
   }

@@ -12,7 +12,12 @@
 
 namespace erm::sim {
 
-enum class GroundKind { lane, centre_marking, edge_marking, kerb, sidewalk, verge };
+enum class GroundKind { lane,
+                        centre_marking,
+                        edge_marking,
+                        kerb,
+                        sidewalk,
+                        verge };
 
 struct GroundSample {
   GroundKind kind = GroundKind::verge;

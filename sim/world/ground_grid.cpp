@@ -5,7 +5,6 @@
 #include <limits>
 #include <optional>
 
-
 namespace erm::sim {
 namespace {
 

@@ -14,7 +14,9 @@
 
 namespace erm::sim {
 
-enum class ObjectKind : std::uint8_t { building, pole, tree };
+enum class ObjectKind : std::uint8_t { building,
+                                       pole,
+                                       tree };
 
 struct ObjectRef {
   ObjectKind kind = ObjectKind::building;

@@ -22,7 +22,8 @@
 
 namespace erm::sim {
 
-enum class Lane { forward, backward };
+enum class Lane { forward,
+                  backward };
 
 struct RoadPiece {
   bool is_arc = false;
@@ -48,9 +49,9 @@ struct RoadPiece {
   bool in_wedge(Vec2 offset_from_centre) const noexcept;
 
   // Precomputed for the fast path.
-  Vec2 direction;       // segment: unit vector from start to end
-  double sign = 1.0;    // arc: +1 counter-clockwise, -1 clockwise
-  Vec2 start_radial;    // arc: unit vectors from the centre to the ends
+  Vec2 direction;     // segment: unit vector from start to end
+  double sign = 1.0;  // arc: +1 counter-clockwise, -1 clockwise
+  Vec2 start_radial;  // arc: unit vectors from the centre to the ends
   Vec2 end_radial;
   double sweep_abs_rad = 0.0;
 };

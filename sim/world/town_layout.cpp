@@ -17,20 +17,20 @@ constexpr std::size_t kSouthStraight = 10;
 // close the position.
 std::vector<PieceSpec> unsolved_pieces() {
   return {
-      straight(0.0),      //  0 east: solved (~167 m); location A
-      curve(40.0, 90.0),  //  1 left, to north
-      straight(60.0),     //  2
-      curve(60.0, -60.0), //  3 right, to north-east (S-bend with 5)
-      straight(70.0),     //  4
-      curve(90.0, 90.0),  //  5 left, to north-west; location D
-      straight(120.0),    //  6 location C
-      curve(25.0, 90.0),  //  7 left, the tightest, to south-west
-      straight(90.0),     //  8
-      curve(60.0, 45.0),  //  9 left, to south-south-west
-      straight(0.0),      // 10 solved (~213 m); location B
-      curve(50.0, -45.0), // 11 right, back to south-west
-      straight(80.0),     // 12
-      curve(35.0, 150.0), // 13 left, back to east; location E
+      straight(0.0),       //  0 east: solved (~167 m); location A
+      curve(40.0, 90.0),   //  1 left, to north
+      straight(60.0),      //  2
+      curve(60.0, -60.0),  //  3 right, to north-east (S-bend with 5)
+      straight(70.0),      //  4
+      curve(90.0, 90.0),   //  5 left, to north-west; location D
+      straight(120.0),     //  6 location C
+      curve(25.0, 90.0),   //  7 left, the tightest, to south-west
+      straight(90.0),      //  8
+      curve(60.0, 45.0),   //  9 left, to south-south-west
+      straight(0.0),       // 10 solved (~213 m); location B
+      curve(50.0, -45.0),  // 11 right, back to south-west
+      straight(80.0),      // 12
+      curve(35.0, 150.0),  // 13 left, back to east; location E
   };
 }
 

@@ -39,8 +39,7 @@ int sim_bench(int argc, const char* const* argv) {
   const double speed_mps = 20.0 / 3.6;
   // Long enough for the warm-up, the timed ticks and a margin: the episode must not end early.
   const double duration_s = static_cast<double>(ticks + kWarmupTicks + 100) * sim::kControlPeriod_s;
-  const sim::NominalStart start{.loop_fraction = 0.1, .lane = sim::Lane::forward, .speed_mps = speed_mps,
-                                .duration_s = duration_s};
+  const sim::NominalStart start{.loop_fraction = 0.1, .lane = sim::Lane::forward, .speed_mps = speed_mps, .duration_s = duration_s};
   sim::Episode episode(map, start, vehicle);
   sim::Autopilot autopilot(map.road(), vehicle, sim::Lane::forward, speed_mps);
   sim::Renderer renderer{sim::CameraConfig{}};

@@ -45,8 +45,7 @@ std::vector<hal::Image> frames(std::size_t count) {
 
 int vae_bench(int argc, const char* const* argv) {
   cli::Args args("erm-bench vae", "Times VAE inference on one frame (encode, decode, e_t), one thread: int8 and float.");
-  args.option("samples", "N", "timed frames", "300").option("warmup", "N", "untimed frames first", "20")
-      .flag("json", "print JSON");
+  args.option("samples", "N", "timed frames", "300").option("warmup", "N", "untimed frames first", "20").flag("json", "print JSON");
   if (!args.parse(argc, argv, 2)) return 0;
   TimingPlan plan;
   plan.samples = static_cast<std::size_t>(args.get_int("samples", 5, 1'000'000));
@@ -121,8 +120,11 @@ int train_bench(int argc, const char* const* argv) {
   cli::Args args("erm-bench train",
                  "Training throughput: batches of 32 through forward, backward and Adam, with the\n"
                  "trainer's threads and with one (the baseline), images per second.");
+  // Builder chains are wrapped by hand: with no column limit clang-format would join them.
+  // clang-format off
   args.option("batches", "N", "timed batches per setting", "12").option("batch", "B", "images per batch", "32")
       .option("threads", "T", "threads of the measured setting", "2").flag("json", "print JSON");
+  // clang-format on
   if (!args.parse(argc, argv, 2)) return 0;
   const auto batches = static_cast<std::size_t>(args.get_int("batches", 1, 100'000));
   const auto batch = static_cast<int>(args.get_int("batch", 1, 4096));

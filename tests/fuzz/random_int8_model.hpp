@@ -21,7 +21,8 @@ inline Int8Model random_valid_model(std::uint64_t seed) {
     auto& layer = m.layers[l];
     const auto channels = static_cast<std::size_t>(kLayers[l].out_channels());
     layer.output.scale = static_cast<float>(std::ldexp(1.0 + rng.uniform(), static_cast<int>(in_range(-12, 0))));
-    layer.output.zero_point = l == 0 ? -128 : l == 1 ? 127 : static_cast<std::int32_t>(in_range(-128, 127));
+    layer.output.zero_point = l == 0 ? -128 : l == 1 ? 127
+                                                     : static_cast<std::int32_t>(in_range(-128, 127));
     layer.weight_scales.resize(channels);
     layer.bias.resize(channels);
     layer.multipliers.resize(channels);
@@ -31,7 +32,8 @@ inline Int8Model random_valid_model(std::uint64_t seed) {
       if (kind == 0) {
         layer.multipliers[c] = {0, 0};  // a real multiplier of 0
       } else {
-        const int shift = kind == 1 ? -31 : kind == 2 ? 1 : static_cast<int>(in_range(-20, 0));
+        const int shift = kind == 1 ? -31 : kind == 2 ? 1
+                                                      : static_cast<int>(in_range(-20, 0));
         layer.multipliers[c] = {static_cast<std::int32_t>(in_range(std::int64_t{1} << 30, (std::int64_t{1} << 31) - 1)), shift};
       }
       // Small enough for any shift used above: (|bias| + max_abs_dot) * 2 < 2^31 on every layer.

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
-#include <numeric>
 #include <nlopt.hpp>
+#include <numeric>
 #include <vector>
 
 namespace erm::test {

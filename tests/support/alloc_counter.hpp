@@ -14,7 +14,7 @@
 
 namespace erm::test {
 
-std::uint64_t total_allocations() noexcept;    // process-wide, all threads, since start
+std::uint64_t total_allocations() noexcept;  // process-wide, all threads, since start
 std::uint64_t total_deallocations() noexcept;
 
 bool counts_c_allocations() noexcept;

@@ -12,7 +12,9 @@ using erm::hal::to_actuator_command;
 
 TEST_CASE("Table D1: longitudinal a1") {
   // 0 full braking, no throttle; 0.25 half braking; 0.5 neither; 0.75 half throttle; 1 full.
-  struct Row { double a1, throttle, brake; };
+  struct Row {
+    double a1, throttle, brake;
+  };
   const Row rows[] = {{0.0, 0.0, 1.0}, {0.25, 0.0, 0.5}, {0.5, 0.0, 0.0}, {0.75, 0.5, 0.0}, {1.0, 1.0, 0.0}};
   for (const Row& row : rows) {
     const auto c = to_actuator_command({row.a1, 0.5});
@@ -25,9 +27,9 @@ TEST_CASE("Table D1: longitudinal a1") {
 TEST_CASE("Table D1: steering a2") {
   REQUIRE(to_actuator_command({0.5, 0.0}).steering == -1.0);  // full left
   REQUIRE(to_actuator_command({0.5, 0.25}).steering == -0.5);
-  REQUIRE(to_actuator_command({0.5, 0.5}).steering == 0.0);   // straight
+  REQUIRE(to_actuator_command({0.5, 0.5}).steering == 0.0);  // straight
   REQUIRE(to_actuator_command({0.5, 0.75}).steering == 0.5);
-  REQUIRE(to_actuator_command({0.5, 1.0}).steering == 1.0);   // full right
+  REQUIRE(to_actuator_command({0.5, 1.0}).steering == 1.0);  // full right
 }
 
 TEST_CASE("actions are clamped, and non-finite components become safe") {

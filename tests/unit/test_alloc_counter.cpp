@@ -13,7 +13,10 @@
 namespace {
 // Out of line so the optimiser cannot elide the allocation pair.
 [[gnu::noinline]] void* opaque(void* p) {
-  asm volatile("" : : "r"(p) : "memory");
+  asm volatile(""
+               :
+               : "r"(p)
+               : "memory");
   return p;
 }
 }  // namespace
@@ -22,7 +25,9 @@ TEST_CASE("operator new and delete are counted, in every form") {
   erm::test::AllocationScope scope;
   delete static_cast<int*>(opaque(new int(1)));
   delete[] static_cast<int*>(opaque(new int[4]));
-  struct alignas(64) Wide { char bytes[64]; };
+  struct alignas(64) Wide {
+    char bytes[64];
+  };
   delete static_cast<Wide*>(opaque(new Wide));
   delete static_cast<int*>(opaque(new (std::nothrow) int(2)));
   REQUIRE(scope.allocations() == 4);

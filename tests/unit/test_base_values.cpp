@@ -70,7 +70,8 @@ TEST_CASE("format_number: the shortest text that reads back to the same double")
 TEST_CASE("message text: values from input are escaped and cut") {
   CHECK(quote("bo") == "'bo'");
   CHECK(echo("a\nb") == "a\\nb");
-  CHECK(echo("\xEF\xBB\xBF" "detector.ule") == "\\u{feff}detector.ule");
+  CHECK(echo("\xEF\xBB\xBF"
+             "detector.ule") == "\\u{feff}detector.ule");
   const std::string long_value(1000, 'x');
   CHECK(echo(long_value).size() < 100);
 }

@@ -2,8 +2,8 @@
 
 #include <array>
 #include <cmath>
-#include <limits>
 #include <iostream>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -117,9 +117,9 @@ TEST_CASE("exploration schedule beta(t), t = 0..6, by hand") {
 TEST_CASE("age penalty q(tau) = 6.15 ln tau + 0.1, tau = 1..30, by hand") {
   // Computed independently (Python, math.log) to 15 significant digits.
   const double expected[30] = {
-      0.1,              4.36285516044366, 6.85646557530888, 8.62571032088733, 9.99804316146972,
-      11.1193207357525, 12.0673474166902, 12.888565481331,  13.6129311506178, 14.2608983219134,
-      14.84705592771,   15.3821758961962, 15.8744385483885, 16.3302025771338, 16.7545087367786,
+      0.1, 4.36285516044366, 6.85646557530888, 8.62571032088733, 9.99804316146972,
+      11.1193207357525, 12.0673474166902, 12.888565481331, 13.6129311506178, 14.2608983219134,
+      14.84705592771, 15.3821758961962, 15.8744385483885, 16.3302025771338, 16.7545087367786,
       17.1514206417747, 17.5242620659457, 17.8757863110614, 18.2082997218736, 18.523753482357,
       18.8238129919991, 19.1099110881536, 19.3832894279643, 19.6450310566399, 19.8960863229394,
       20.1372937088321, 20.3693967259266, 20.5930577375775, 20.8088693544168, 21.0173638972223};
@@ -187,7 +187,7 @@ TEST_CASE("responder: GP data are the applied actions with their penalised rates
   }
   REQUIRE(r.trace().step == 4);
   REQUIRE(r.trace().points == 3);
-  REQUIRE(r.trace().beta == Approx(0.0448));  // t = i - 1 = 3
+  REQUIRE(r.trace().beta == Approx(0.0448));          // t = i - 1 = 3
   REQUIRE(r.trace().mean == r.gp().constant_mean());  // the ML constant of these targets
   REQUIRE(r.trace().mean != 0.0);
 }
@@ -573,7 +573,7 @@ namespace {
 // point with the lowest penalised target at that step.
 struct BowlResponse {
   std::vector<ActionPoint> actions;
-  std::size_t decisions = 0;     // steps with >= 2 GP points
+  std::size_t decisions = 0;  // steps with >= 2 GP points
   std::size_t at_best_tried = 0;
 };
 

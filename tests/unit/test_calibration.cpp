@@ -245,8 +245,8 @@ TEST_CASE("pdf integrates to the cdf", "[calibration]") {
 }
 
 TEST_CASE("cdf inverts ppf from deep tail to deep tail", "[calibration]") {
-  const double qs[] = {1e-12, 1e-8, 1e-4, 0.01,  0.1,    0.3,       0.5,
-                       0.7,   0.9,  0.99, 0.995, 0.9999, 1.0 - 1e-8};
+  const double qs[] = {1e-12, 1e-8, 1e-4, 0.01, 0.1, 0.3, 0.5,
+                       0.7, 0.9, 0.99, 0.995, 0.9999, 1.0 - 1e-8};
   for (const Case& c : kCases) {
     for (const double q : qs) {
       const double x = ppf(c.distribution, c.params, q);

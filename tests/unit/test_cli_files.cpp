@@ -177,8 +177,9 @@ TEST_CASE("input files: a FIFO is read up to the cap, not without end") {
 
 TEST_CASE("messages: values are escaped and cut, invisible characters shown") {
   CHECK(printable("a\nb\tc\x01") == "a\\nb\\tc\\x01");
-  CHECK(printable("\xEF\xBB\xBF" "detector.ule") == "\\u{feff}detector.ule");  // a byte-order mark
-  CHECK(printable("caf\xC3\xA9 \xE2\x9C\x93") == "caf\xC3\xA9 \xE2\x9C\x93");     // visible UTF-8 as is
+  CHECK(printable("\xEF\xBB\xBF"
+                  "detector.ule") == "\\u{feff}detector.ule");                 // a byte-order mark
+  CHECK(printable("caf\xC3\xA9 \xE2\x9C\x93") == "caf\xC3\xA9 \xE2\x9C\x93");  // visible UTF-8 as is
   CHECK(printable("bad \xFF byte") == "bad \\xff byte");
   CHECK(printable("zero\xE2\x80\x8Bwidth") == "zero\\u{200b}width");
   const std::string long_value(1'000'000, '7');
@@ -211,6 +212,7 @@ TEST_CASE("read_numbers skips a byte-order mark at the start") {
   const std::string path = dir.file("bom.csv");
   write_file(path, "\xEF\xBB\xBFtick,error\n1,30.5\n");
   CHECK(read_numbers(path, "error") == std::vector<double>{30.5});
-  write_file(path, "\xEF\xBB\xBF" "31\n");
+  write_file(path, "\xEF\xBB\xBF"
+                   "31\n");
   CHECK(read_numbers(path) == std::vector<double>{31.0});
 }

@@ -58,6 +58,7 @@ hal::CanFrame sample_frame(std::uint32_t id) {
     case kPolicyCommandId: return encode(PolicyCommand{{0.3, 0.8}}, 9);
     case kTestTriggerId: return encode(TestTrigger{true}, 9);
     case kVehicleStatusId: return encode(hal::VehicleStatus{5.55, -0.12, 0.034}, 9);
+    case kErmStatusId: return encode(ErmStatus{kSupervisorResponding, 12, 41.25, -3.5, true, kFaultPolicyStale, 5}, 9);
     default: return encode(ActuatorCommand{{0.3, 0.8}, kSupervisorResponding, 17}, 9);
   }
 }
@@ -87,6 +88,13 @@ void require_refused_as(std::uint32_t id, const hal::CanFrame& frame, DecodeErro
       REQUIRE((out.speed_mps == 1.5 && out.yaw_rate_radps == 2.5 && out.steering_angle_rad == 3.5));
       break;
     }
+    case kErmStatusId: {
+      ErmStatus out{1, 7, 2.5, 1.5, true, 3, 4};
+      REQUIRE(decode(frame, out, counter) == base::Status::invalid_argument);
+      REQUIRE((out.supervisor_state == 1 && out.response_step == 7 && out.error == 2.5 && out.margin == 1.5));
+      REQUIRE((out.detector_armed && out.faults == 3 && out.deadline_misses == 4));
+      break;
+    }
     default: {
       ActuatorCommand out{{0.123, 0.456}, 1, 7};
       REQUIRE(decode(frame, out, counter) == base::Status::invalid_argument);
@@ -98,7 +106,7 @@ void require_refused_as(std::uint32_t id, const hal::CanFrame& frame, DecodeErro
   REQUIRE(counter == 0xAA);
 }
 
-constexpr std::array<std::uint32_t, 4> kIds{kPolicyCommandId, kTestTriggerId, kActuatorCommandId, kVehicleStatusId};
+constexpr std::array<std::uint32_t, 5> kIds{kPolicyCommandId, kTestTriggerId, kActuatorCommandId, kVehicleStatusId, kErmStatusId};
 
 }  // namespace
 
@@ -111,7 +119,8 @@ TEST_CASE("CRC-8 SAE J1850: the catalogue check value and AUTOSAR's published ch
     Bytes data;
     std::uint8_t crc;
   };
-  const std::vector<Vector> autosar{  // AUTOSAR SWS CRC Library, CRC8 (SAE J1850) check values
+  const std::vector<Vector> autosar{
+      // AUTOSAR SWS CRC Library, CRC8 (SAE J1850) check values
       {{0x00, 0x00, 0x00, 0x00}, 0x59},
       {{0xF2, 0x01, 0x83}, 0x37},
       {{0x0F, 0xAA, 0x00, 0x55}, 0x79},
@@ -382,14 +391,14 @@ TEST_CASE("alive counter check: wrap-around, repeats, gaps, re-synchronisation, 
   REQUIRE(check_counter.check(15) == CounterVerdict::ok);
   REQUIRE(check_counter.check(0) == CounterVerdict::ok);  // 15 -> 0 wraps
   REQUIRE(check_counter.check(0) == CounterVerdict::repeated);
-  REQUIRE(check_counter.check(0) == CounterVerdict::repeated);  // a frozen sender stays refused
-  REQUIRE(check_counter.check(1) == CounterVerdict::ok);        // the repeat did not move the reference
-  REQUIRE(check_counter.check(3) == CounterVerdict::ok_some_lost);   // gap of 2: one frame lost
-  REQUIRE(check_counter.check(6) == CounterVerdict::wrong_sequence); // gap of 3 > max_delta
-  REQUIRE(check_counter.check(7) == CounterVerdict::ok);             // re-synchronised on 6
+  REQUIRE(check_counter.check(0) == CounterVerdict::repeated);        // a frozen sender stays refused
+  REQUIRE(check_counter.check(1) == CounterVerdict::ok);              // the repeat did not move the reference
+  REQUIRE(check_counter.check(3) == CounterVerdict::ok_some_lost);    // gap of 2: one frame lost
+  REQUIRE(check_counter.check(6) == CounterVerdict::wrong_sequence);  // gap of 3 > max_delta
+  REQUIRE(check_counter.check(7) == CounterVerdict::ok);              // re-synchronised on 6
   REQUIRE(check_counter.check(7) == CounterVerdict::repeated);
   REQUIRE(check_counter.check(15) == CounterVerdict::wrong_sequence);
-  REQUIRE(check_counter.check(1) == CounterVerdict::ok_some_lost);  // 15 -> 1 across the wrap
+  REQUIRE(check_counter.check(1) == CounterVerdict::ok_some_lost);    // 15 -> 1 across the wrap
   REQUIRE(check_counter.check(0) == CounterVerdict::wrong_sequence);  // backwards = delta 15
   REQUIRE(check_counter.check(1) == CounterVerdict::ok);
   check_counter.reset();
@@ -417,10 +426,10 @@ TEST_CASE("alive counter check: every (last, next, max_delta) against the defini
         AliveCounterCheck c(static_cast<std::uint8_t>(max_delta));
         REQUIRE(c.check(static_cast<std::uint8_t>(last)) == CounterVerdict::initial);
         const int delta = ((next - last) % 16 + 16) % 16;
-        const CounterVerdict want = delta == 0            ? CounterVerdict::repeated
-                                    : delta == 1          ? CounterVerdict::ok
-                                    : delta <= max_delta  ? CounterVerdict::ok_some_lost
-                                                          : CounterVerdict::wrong_sequence;
+        const CounterVerdict want = delta == 0           ? CounterVerdict::repeated
+                                    : delta == 1         ? CounterVerdict::ok
+                                    : delta <= max_delta ? CounterVerdict::ok_some_lost
+                                                         : CounterVerdict::wrong_sequence;
         REQUIRE(c.check(static_cast<std::uint8_t>(next)) == want);
         // Whatever the verdict the reference is now `next` (a repeat has next == last), so
         // accepted or re-synchronised, the sequence goes on from there.
@@ -627,32 +636,65 @@ void require_signals(const DbcMessage& message, const hal::CanFrame& frame, cons
 TEST_CASE("erm.dbc: nodes, messages, IDs, DLC and signal formats agree with the codec") {
   const Dbc dbc = parse_dbc(ERM_DBC_PATH);
   REQUIRE(dbc.nodes == "POLICY ERM TESTER ACTUATORS VEHICLE");
-  REQUIRE(dbc.messages.size() == 4);
+  REQUIRE(dbc.messages.size() == 5);
   const std::map<std::uint32_t, std::pair<std::string, std::string>> expected{
       {kPolicyCommandId, {"PolicyCommand", "POLICY"}},
       {kTestTriggerId, {"TestTrigger", "TESTER"}},
       {kActuatorCommandId, {"ActuatorCommand", "ERM"}},
       {kVehicleStatusId, {"VehicleStatus", "VEHICLE"}},
+      {kErmStatusId, {"ErmStatus", "ERM"}},
   };
   struct Scaled {
     char sign;
     double factor, min, max;
   };
-  const std::map<std::string, Scaled> scaled_signals{  // 16-bit physical values of VehicleStatus
+  const std::map<std::string, Scaled> scaled_signals{
+      // 16-bit physical values of VehicleStatus
       {"Speed", {'+', kSpeedResolution_mps, 0.0, 655.35}},
       {"YawRate", {'-', kAngleResolution_rad, -3.2768, 3.2767}},
       {"SteeringAngle", {'-', kAngleResolution_rad, -3.2768, 3.2767}},
   };
-  const std::map<std::string, std::pair<int, double>> integer_signals{  // name -> length, max
+  const std::map<std::string, std::pair<int, double>> integer_signals{
+      // name -> length, max
       {"ManualTrigger", {1, 1}},
       {"SupervisorState", {8, kSupervisorFailsafe}},
       {"ResponseStep", {8, kMaxResponseStep}},
       {"AliveCounter", {4, 15}},
       {"Crc", {8, 255}},
   };
+  // ErmStatus packs its small fields into bits: its own table (name -> start, length, sign, factor, min, max).
+  struct Layout {
+    int start, length;
+    char sign;
+    double factor, min, max;
+  };
+  const std::map<std::string, Layout> erm_status{
+      {"ErrorEt", {0, 16, '+', kErrorResolution, 0.0, (kErrorNotAvailable - 1) * kErrorResolution}},
+      {"DetectionMargin", {16, 16, '-', kErrorResolution, -32767 * kErrorResolution, 32767 * kErrorResolution}},
+      {"SupervisorState", {32, 2, '+', 1.0, 0.0, kSupervisorFailsafe}},
+      {"ResponseStep", {34, 5, '+', 1.0, 0.0, kMaxResponseStep}},
+      {"DetectorArmed", {39, 1, '+', 1.0, 0.0, 1.0}},
+      {"Faults", {40, 4, '+', 1.0, 0.0, kFaultMask}},
+      {"DeadlineMisses", {44, 4, '+', 1.0, 0.0, 15.0}},
+      {"AliveCounter", {48, 4, '+', 1.0, 0.0, 15.0}},
+      {"Crc", {56, 8, '+', 1.0, 0.0, 255.0}},
+  };
   for (const DbcMessage& message : dbc.messages) {
     INFO(message.name);
     REQUIRE(expected.count(message.id) == 1);
+    if (message.id == kErmStatusId) {
+      REQUIRE(message.name == "ErmStatus");
+      REQUIRE(message.signals.size() == erm_status.size());
+      for (const DbcSignal& s : message.signals) {
+        INFO(s.name);
+        REQUIRE(erm_status.count(s.name) == 1);
+        const Layout& want = erm_status.at(s.name);
+        REQUIRE((s.start_bit == want.start && s.length == want.length && s.sign == want.sign && s.byte_order == '1'));
+        REQUIRE((s.factor == want.factor && s.min == want.min && s.max == want.max && s.offset == 0.0));
+        REQUIRE(s.receivers == "Vector__XXX");
+      }
+      continue;
+    }
     REQUIRE(message.name == expected.at(message.id).first);
     REQUIRE(message.sender == expected.at(message.id).second);
     REQUIRE(message.dlc == kMessageLength);
@@ -720,8 +762,7 @@ TEST_CASE("erm.dbc: its signals read back what the encoder wrote") {
     const auto step = static_cast<std::uint8_t>(counter * 2);  // 0, 10, 20, 30
     const hal::CanFrame c = encode(ActuatorCommand{{a[0], a[1]}, state, step}, counter);
     require_signals(actuator, c,
-                    {{"A1", a[0]}, {"A2", a[1]}, {"SupervisorState", state}, {"ResponseStep", step},
-                     {"AliveCounter", counter}, {"Crc", c.data[7]}},
+                    {{"A1", a[0]}, {"A2", a[1]}, {"SupervisorState", state}, {"ResponseStep", step}, {"AliveCounter", counter}, {"Crc", c.data[7]}},
                     tolerance);
     counter = static_cast<std::uint8_t>(counter + 5);
   }
@@ -735,10 +776,54 @@ TEST_CASE("erm.dbc: its signals read back what the encoder wrote") {
   for (const hal::VehicleStatus& v : motions) {
     const hal::CanFrame f = encode(v, 7);
     require_signals(status, f,
-                    {{"Speed", v.speed_mps}, {"YawRate", v.yaw_rate_radps}, {"SteeringAngle", v.steering_angle_rad},
-                     {"AliveCounter", 7}, {"Crc", f.data[7]}},
+                    {{"Speed", v.speed_mps}, {"YawRate", v.yaw_rate_radps}, {"SteeringAngle", v.steering_angle_rad}, {"AliveCounter", 7}, {"Crc", f.data[7]}},
                     1e-9);
   }
+}
+
+TEST_CASE("ErmStatus: every signal round-trips through the codec and reads the same through erm.dbc") {
+  const Dbc dbc = parse_dbc(ERM_DBC_PATH);
+  const DbcMessage& dbc_status = message_with_id(dbc, kErmStatusId);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<ErmStatus> cases{
+      {kSupervisorMonitoring, 0, 7.75, -20.5, false, 0, 0},
+      {kSupervisorResponding, 30, 12287.0, 4.25, true, kFaultMask, 15},
+      {kSupervisorFailsafe, 1, 0.0, 0.0, false, kFaultFrameStale | kFaultObservation, 9},
+      {kSupervisorResponding, 17, 16383.5, 8191.75, true, kFaultVehicleStale, 3},
+  };
+  std::uint8_t counter = 0;
+  for (const ErmStatus& m : cases) {
+    const hal::CanFrame f = encode(m, counter);
+    ErmStatus out;
+    std::uint8_t got_counter = 0;
+    REQUIRE(decode(f, out, got_counter) == base::Status::ok);
+    CHECK(got_counter == counter);
+    CHECK((out.supervisor_state == m.supervisor_state && out.response_step == m.response_step));
+    CHECK((out.error == m.error && out.margin == m.margin));  // all on the 0.25 grid: exact
+    CHECK((out.detector_armed == m.detector_armed && out.faults == m.faults && out.deadline_misses == m.deadline_misses));
+    require_signals(dbc_status, f,
+                    {{"ErrorEt", m.error}, {"DetectionMargin", m.margin}, {"SupervisorState", m.supervisor_state}, {"ResponseStep", m.response_step}, {"DetectorArmed", m.detector_armed ? 1.0 : 0.0}, {"Faults", m.faults}, {"DeadlineMisses", m.deadline_misses}, {"AliveCounter", counter}, {"Crc", f.data[7]}},
+                    0.0);
+    counter = static_cast<std::uint8_t>(counter + 3);
+  }
+  // No e_t and no margin: the not-available raw values, read back as NaN.
+  ErmStatus none{kSupervisorMonitoring, 0, nan, nan, false, 0, 0};
+  const hal::CanFrame f = encode(none, 1);
+  CHECK((f.data[0] == 0xFF && f.data[1] == 0xFF && f.data[2] == 0x00 && f.data[3] == 0x80));
+  ErmStatus out;
+  REQUIRE(decode(f, out, counter) == base::Status::ok);
+  CHECK((std::isnan(out.error) && std::isnan(out.margin)));
+  // Rounded to the 0.25 grid, clamped to the range; a deadline count is sent mod 16.
+  REQUIRE(decode(encode(ErmStatus{0, 0, 40.1, -1e9, false, 0, 37}, 2), out, counter) == base::Status::ok);
+  CHECK((out.error == 40.0 && out.margin == -32767 * kErrorResolution && out.deadline_misses == 37 % 16));
+  // A state of 3 or a step of 31 on the bus is refused.
+  hal::CanFrame bad = encode(ErmStatus{}, 4);
+  bad.data[4] = 0x03;
+  reseal(bad);
+  CHECK(check(bad, kErmStatusId) == DecodeError::value_out_of_range);
+  bad.data[4] = static_cast<std::uint8_t>(31U << 2);
+  reseal(bad);
+  CHECK(check(bad, kErmStatusId) == DecodeError::value_out_of_range);
 }
 
 TEST_CASE("VehicleStatus: round trip to its resolution, range ends clamped, NaN sent as 0") {
@@ -808,7 +893,8 @@ TEST_CASE("erm.dbc: a frame packed from its signals decodes, and every bit outsi
     }
     // Policy: bytes 4-5 + counter nibble; trigger: 7 bits + bytes 1-5 + nibble; actuator and
     // vehicle status: the nibble.
-    const int want = message.id == kPolicyCommandId ? 20 : message.id == kTestTriggerId ? 51 : 4;
+    const int want = message.id == kPolicyCommandId ? 20 : message.id == kTestTriggerId ? 51
+                                                                                        : 4;
     REQUIRE(reserved_bits == want);
   }
 }

@@ -108,11 +108,16 @@ TEST_CASE("detector: a linear ramp, worked by hand") {
   // e_i = 30 + 0.25 i over the window i = 1..15. The fit is the line itself, so the
   // extrapolated values at i = 20, 21, 22 (K = 7 ahead, q = 3) are 35, 35.25, 35.5.
   const auto ramp = linear(30.0, 0.25, 15);
-  struct Case { std::size_t q; double ule; bool fires; double margin; };
+  struct Case {
+    std::size_t q;
+    double ule;
+    bool fires;
+    double margin;
+  };
   const Case cases[] = {
-      {1, 35.1, true, 0.4},     // only 35.5 must exceed
-      {2, 35.1, true, 0.15},    // 35.25 and 35.5
-      {3, 35.1, false, -0.1},   // 35.0 does not exceed 35.1
+      {1, 35.1, true, 0.4},    // only 35.5 must exceed
+      {2, 35.1, true, 0.15},   // 35.25 and 35.5
+      {3, 35.1, false, -0.1},  // 35.0 does not exceed 35.1
       {3, 34.9, true, 0.1},
   };
   for (const Case& c : cases) {
@@ -150,7 +155,7 @@ TEST_CASE("detector: curvature fires before the threshold is crossed") {
 TEST_CASE("detector: the window slides, so old errors stop counting") {
   EmergencyDetector d;
   REQUIRE(d.configure({15, 7, 3, 35.0}) == Status::ok);
-  auto series = linear(30.0, 0.25, 15);              // fires (see the ramp case, ULe 34.9)
+  auto series = linear(30.0, 0.25, 15);                 // fires (see the ramp case, ULe 34.9)
   for (int i = 0; i < 15; ++i) series.push_back(30.0);  // then 15 flat ticks push it out
   const auto last = run(d, series);
   REQUIRE_FALSE(last.fired);
@@ -191,12 +196,12 @@ TEST_CASE("detector configuration is validated and a bad one changes nothing") {
   EmergencyDetector d;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const DetectorConfig bad[] = {
-      {2, 7, 3, 35.0},    // M < 3: a quadratic needs three points
-      {65, 7, 3, 35.0},   // M above the compile-time capacity
-      {15, 2, 3, 35.0},   // q > K
-      {15, 7, 0, 35.0},   // q = 0
-      {15, 101, 3, 35.0}, // K above kMaxHorizon
-      {15, 7, 3, nan},    // ULe not finite
+      {2, 7, 3, 35.0},     // M < 3: a quadratic needs three points
+      {65, 7, 3, 35.0},    // M above the compile-time capacity
+      {15, 2, 3, 35.0},    // q > K
+      {15, 7, 0, 35.0},    // q = 0
+      {15, 101, 3, 35.0},  // K above kMaxHorizon
+      {15, 7, 3, nan},     // ULe not finite
   };
   for (const auto& c : bad) {
     CAPTURE(c.window_size, c.horizon_steps, c.confirm_steps, c.ule);
@@ -248,6 +253,7 @@ TEST_CASE("reconstruction error refuses mismatched, empty and non-finite input")
   std::array<float, 4> nan_recon{0.f, std::numeric_limits<float>::quiet_NaN(), 0.f, 0.f};
   REQUIRE(erm::detection::reconstruction_error(in, short_recon).status() == Status::size_mismatch);
   REQUIRE(erm::detection::reconstruction_error(std::span<const std::uint8_t>{},
-                                               std::span<const float>{}).status() == Status::empty);
+                                               std::span<const float>{})
+              .status() == Status::empty);
   REQUIRE(erm::detection::reconstruction_error(in, nan_recon).status() == Status::not_finite);
 }

@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -26,7 +27,6 @@
 using namespace erm;
 
 namespace {
-
 
 sim::Scenario scenario(int id) {
   return sim::load_scenario(std::string(ERM_SCENARIO_DIR) + "/scenario_" + std::to_string(id) + ".json");
@@ -269,15 +269,27 @@ TEST_CASE("ecu node: 10,000 ticks over the bus with GP-UCB responses allocate no
   codec::PolicyCommand policy;
   policy.action = {0.6, 0.5};
   hal::CanFrame received;
-  std::uint64_t responding = 0, actuator_frames = 0;
+  std::uint64_t responding = 0, actuator_frames = 0, status_frames = 0;
   const auto one_tick = [&](std::uint32_t k) {
     frame->sequence = k;
     frame->timestamp = clock.now();
     camera.publish(*frame);
     (void)bus.node_b().try_send(codec::encode(policy, counter.next()));
     (void)bus.node_b().try_send(codec::encode(hal::VehicleStatus{5.56, 0.0, 0.0}, status_counter.next()));
-    responding += node.tick().response_step > 0 ? 1 : 0;
-    while (bus.node_b().try_receive(received) == base::Status::ok) ++actuator_frames;
+    const executive::TickOutput out = node.tick();
+    responding += out.response_step > 0 ? 1 : 0;
+    while (bus.node_b().try_receive(received) == base::Status::ok) {
+      actuator_frames += received.id == codec::kActuatorCommandId ? 1 : 0;
+      if (received.id != codec::kErmStatusId) continue;
+      // ErmStatus says what the tick's record says (e_t to its 0.25 resolution).
+      codec::ErmStatus status;
+      std::uint8_t alive = 0;
+      const bool same = codec::decode(received, status, alive) == base::Status::ok &&
+                        status.supervisor_state == static_cast<std::uint8_t>(out.state) &&
+                        status.response_step == out.response_step &&
+                        (std::isnan(out.error) ? std::isnan(status.error) : std::abs(status.error - out.error) <= 0.125);
+      status_frames += same ? 1 : 0;
+    }
     clock.advance(std::chrono::milliseconds(50));
   };
   one_tick(0);  // start-up
@@ -285,6 +297,7 @@ TEST_CASE("ecu node: 10,000 ticks over the bus with GP-UCB responses allocate no
   for (std::uint32_t k = 1; k <= 10'000; ++k) one_tick(k);
   CHECK(scope.allocations() == 0);
   CHECK(actuator_frames == 10'001);
+  CHECK(status_frames == 10'001);  // an ErmStatus that agrees with the tick follows every actuator command
   CHECK(node.counters().policy_accepted == 10'001);
   CHECK(responding >= 30 * 40);  // a response in (nearly) every 200-tick cycle
 }

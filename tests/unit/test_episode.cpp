@@ -8,11 +8,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iostream>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <optional>
-#include <iostream>
-#include <limits>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -294,8 +294,11 @@ TEST_CASE("a nominal drive may start displaced and turned; the autopilot brings 
   // the kerb, 0.85 m from the footprint, such a start may strike it: that is the physics).
   for (const auto& [lane, lateral_m, heading_deg] : {std::tuple{Lane::forward, 0.8, 20.0}, std::tuple{Lane::backward, 0.5, 25.0}}) {
     INFO((lane == Lane::forward ? "forward" : "backward") << ", turned " << heading_deg << " degrees");
+    // Builder chains are wrapped by hand: with no column limit clang-format would join them.
+    // clang-format off
     const NominalStart start{.loop_fraction = 0.2, .lane = lane, .speed_mps = 20.0 / 3.6, .duration_s = 10.0,
                              .lateral_offset_m = lateral_m, .heading_offset_rad = heading_deg * kDegree};
+    // clang-format on
     Episode episode(town(), start);
     // The start pose, against the lane pose computed here from the loop's own geometry.
     const Pose2 on_lane = town().road().lane_pose(0.2 * town().road().length_m(), lane);

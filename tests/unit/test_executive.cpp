@@ -16,9 +16,9 @@
 #include "drivers/clock/posix_clock.hpp"
 #include "drivers/clock/simulated_clock.hpp"
 #include "drivers/rt/rt_setup.hpp"
-#include "runtime/host/cli/json_value.hpp"
 #include "runtime/executive/fixed_rate_loop.hpp"
 #include "runtime/executive/supervisor.hpp"
+#include "runtime/host/cli/json_value.hpp"
 #include "runtime/host/telemetry_io/telemetry_writer.hpp"
 
 using namespace erm;
@@ -261,7 +261,7 @@ TEST_CASE("POSIX clock: monotonic, and sleep_until never returns early", "[clock
     clock.sleep_until(deadline);
     REQUIRE(clock.now() >= deadline);
   }
-  clock.sleep_until(clock.now() - 1s);  // the past: returns at once (no threshold checked)
+  clock.sleep_until(clock.now() - 1s);       // the past: returns at once (no threshold checked)
   clock.sleep_until(hal::TimePoint{} - 1s);  // before the epoch: the same
 }
 
@@ -281,7 +281,7 @@ TEST_CASE("POSIX clock: the fixed-rate loop starts no tick before its release", 
 
 TEST_CASE("real-time set-up: errors are reported with their errno text, never fatal", "[rt]") {
   drivers::RtSetupConfig config;
-  config.cpu = 100'000;        // no such CPU
+  config.cpu = 100'000;         // no such CPU
   config.fifo_priority = 1000;  // outside 1..99
   config.prefault_stack_bytes = 1ull << 40;
   const drivers::RtSetupReport report = drivers::apply_rt_setup(config);

@@ -148,8 +148,8 @@ TEST_CASE("objective study: the held actions, their success and early rate, the 
   };
   // The lower the rate, the less the success: the objective picks hold:0:0.5 (rate 5, never
   // succeeds); hold:1:1 (rate 40) always succeeds.
-  const std::vector<sim::RunRecord> records = {run("bo", false, 0.0),          run("hold:0:0.5", false, 5.0),
-                                               run("hold:0.5:0", true, 20.0),  run("hold:0.5:0", false, 20.0),
+  const std::vector<sim::RunRecord> records = {run("bo", false, 0.0), run("hold:0:0.5", false, 5.0),
+                                               run("hold:0.5:0", true, 20.0), run("hold:0.5:0", false, 20.0),
                                                run("hold:1:1", true, 40.0)};
   const auto summary = sim::summarise(config, records);
   const auto held = sim::held_actions(summary, records);
@@ -191,8 +191,8 @@ TEST_CASE("objective study: held actions against the pick in the same draws", "[
   too_short.response_errors.resize(2);
   const std::vector<sim::RunRecord> records = {
       run("hold:0:0.5", 0, false, 5.0), run("hold:0:0.5", 1, false, 30.0), run("hold:0:0.5", 2, false, 10.0), too_short,
-      run("hold:0:0", 0, true, 10.0),   run("hold:0:0", 1, true, 20.0),    run("hold:0:0", 2, false, 50.0),
-      run("hold:0:0", 3, true, 1.0),    run("hold:0:0", 4, true, 1.0)};
+      run("hold:0:0", 0, true, 10.0), run("hold:0:0", 1, true, 20.0), run("hold:0:0", 2, false, 50.0),
+      run("hold:0:0", 3, true, 1.0), run("hold:0:0", 4, true, 1.0)};
   const sim::PairedWithPick paired = sim::compare_in_same_draws(records, "hold:0:0", "hold:0:0.5");
   CHECK(paired.draws == 3);
   CHECK(paired.below == 1);
@@ -234,10 +234,10 @@ TEST_CASE("objective study: the obstacle's share of the early rate, paired run b
   short_unseen.response_errors.resize(2);
   const std::vector<sim::RunRecord> seen = {run("hold:0:0.5", 0, 30.0), run("hold:0:0.5", 1, 40.0),
                                             run("hold:0:0.5", 2, 50.0), run("hold:0:0", 0, 80.0),
-                                            run("hold:0:0", 1, 90.0),   run("hold:0:0", 2, 99.0)};
+                                            run("hold:0:0", 1, 90.0), run("hold:0:0", 2, 99.0)};
   const std::vector<sim::RunRecord> unseen = {run("hold:0:0.5", 0, 0.0), run("hold:0:0.5", 1, 4.0),
                                               run("hold:0:0.5", 2, 2.0), run("hold:0:0", 0, 70.0),
-                                              run("hold:0:0", 1, 60.0),  short_unseen};
+                                              run("hold:0:0", 1, 60.0), short_unseen};
   sim::CampaignSummary summary = sim::summarise(config, seen);
   summary.obstacle_shares = sim::obstacle_shares(summary, seen, unseen);
   REQUIRE(summary.obstacle_shares.size() == 2);

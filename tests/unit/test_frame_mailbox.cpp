@@ -35,7 +35,10 @@ bool is_frame(const Image& frame, std::uint32_t n) {
 }
 
 [[gnu::noinline]] void* opaque(void* p) {
-  asm volatile("" : : "r"(p) : "memory");
+  asm volatile(""
+               :
+               : "r"(p)
+               : "memory");
   return p;
 }
 
@@ -114,7 +117,7 @@ TEST_CASE("a failed camera is an io_error until it recovers", "[drivers][camera]
   fill_frame(frames->untouched, 100);
   frames->read = frames->untouched;
   REQUIRE(mailbox.try_read_latest(frames->read) == Status::io_error);
-  REQUIRE(is_frame(frames->read, 100));  // out untouched
+  REQUIRE(is_frame(frames->read, 100));                                // out untouched
   REQUIRE(mailbox.try_read_latest(frames->read) == Status::io_error);  // stays failed
 
   // Publishing goes on while failed; the newest frame is what recovery shows.

@@ -637,7 +637,7 @@ TEST_CASE("a whole 30-point response allocates nothing, with either mean") {
   std::vector<double> mean(candidates.size());
   std::vector<double> variance(candidates.size());
   Config config = config_for(KernelKind::matern52, 1);
-  static Gp gp;  // constructed before the scope opens; ~25 KB, more than a test wants on the stack
+  static Gp gp;              // constructed before the scope opens; ~25 KB, more than a test wants on the stack
   std::size_t failures = 0;  // counted, and asserted after the scope: no Catch2 inside it
   double sink = 0.0;
   std::uint64_t allocations = 0;
@@ -1281,7 +1281,8 @@ TEST_CASE("mean curvature: Hessian against central differences of the gradient")
       REQUIRE(c.value().gradient[1] == Approx(plain.gradient[1]).margin(1e-10));
       const double h = 1e-5;
       double scale = 1e-300;
-      for (const auto& row : c.value().hessian) for (double v : row) scale = std::max(scale, std::abs(v));
+      for (const auto& row : c.value().hessian)
+        for (double v : row) scale = std::max(scale, std::abs(v));
       for (std::size_t d = 0; d < 2; ++d) {
         auto up = x, down = x;
         up[d] += h;

@@ -74,9 +74,24 @@ TEST_CASE("parse_json builds the DOM, keeping object key order") {
 
 TEST_CASE("every kind of document round-trips through JsonWriter") {
   const char* documents[] = {
-      "null", "true", "false", "0", "-0", "42", "-17", "3.25", "1e308", "1e-320", "9007199254740993",
-      "-9223372036854775808", "18446744073709551616", "\"\"", "\"tab\\t quote\\\" nl\\n \\u0001 \\u00e9\"",
-      "[]", "{}", "[[], [[]], {}]",
+      "null",
+      "true",
+      "false",
+      "0",
+      "-0",
+      "42",
+      "-17",
+      "3.25",
+      "1e308",
+      "1e-320",
+      "9007199254740993",
+      "-9223372036854775808",
+      "18446744073709551616",
+      "\"\"",
+      "\"tab\\t quote\\\" nl\\n \\u0001 \\u00e9\"",
+      "[]",
+      "{}",
+      "[[], [[]], {}]",
       R"({"name": "scenario", "obstacle": {"size": [1.5, 2, 0.25], "colour": [255, 0, 0]},
           "flags": [true, false, null], "nested": {"deep": {"deeper": [1, {"x": -2.5e-3}]}}})",
   };
@@ -88,8 +103,8 @@ TEST_CASE("every kind of document round-trips through JsonWriter") {
 }
 
 TEST_CASE("DOM equality distinguishes what matters") {
-  CHECK(parse("1.0") == parse("1"));  // same number, written differently
-  CHECK_FALSE(parse("9007199254740993") == parse("9007199254740992"));  // same double, different integers
+  CHECK(parse("1.0") == parse("1"));                                          // same number, written differently
+  CHECK_FALSE(parse("9007199254740993") == parse("9007199254740992"));        // same double, different integers
   CHECK_FALSE(parse(R"({"a": 1, "b": 2})") == parse(R"({"b": 2, "a": 1})"));  // order is kept
   CHECK_FALSE(parse("[1]") == parse("[1, 1]"));
   CHECK_FALSE(parse("\"1\"") == parse("1"));
@@ -126,10 +141,10 @@ TEST_CASE("numbers: sign of zero, range ends, subnormals, exact big integers") {
 TEST_CASE("strings: escapes, unicode escapes with surrogate pairs, raw UTF-8") {
   CHECK(parse(R"("\"\\\/\b\f\n\r\t")").string() == "\"\\/\b\f\n\r\t");
   CHECK(parse(R"("\u0041\u00e9\u20AC")").string() == "A\xC3\xA9\xE2\x82\xAC");  // A é €
-  CHECK(parse(R"("\ud83d\ude00")").string() == "\xF0\x9F\x98\x80");  // U+1F600 from a pair
+  CHECK(parse(R"("\ud83d\ude00")").string() == "\xF0\x9F\x98\x80");             // U+1F600 from a pair
   CHECK(parse(R"("\u0000")").string() == std::string(1, '\0'));
   CHECK(parse("\"\xC3\xA9\xF0\x9F\x98\x80\"").string() == "\xC3\xA9\xF0\x9F\x98\x80");  // raw UTF-8 kept
-  CHECK(parse("\xEF\xBB\xBF[1]") == parse("[1]"));  // a byte-order mark is skipped
+  CHECK(parse("\xEF\xBB\xBF[1]") == parse("[1]"));                                      // a byte-order mark is skipped
 }
 
 TEST_CASE("parse_json rejects malformed documents with line and column") {
@@ -181,10 +196,10 @@ TEST_CASE("parse_json rejects malformed strings") {
   CHECK(parse_error(R"("\ud83dx")") == "t.json:1:2: high surrogate not followed by a low surrogate");
   CHECK(parse_error(R"("\ud83d\u0041")") == "t.json:1:8: high surrogate not followed by a low surrogate");
   CHECK(parse_error("\"\xFF\"") == "t.json:1:2: invalid UTF-8 in string");
-  CHECK(parse_error("\"\xC0\xAF\"") == "t.json:1:2: invalid UTF-8 in string");      // overlong '/'
-  CHECK(parse_error("\"\xED\xA0\x80\"") == "t.json:1:2: invalid UTF-8 in string");  // a raw surrogate
+  CHECK(parse_error("\"\xC0\xAF\"") == "t.json:1:2: invalid UTF-8 in string");          // overlong '/'
+  CHECK(parse_error("\"\xED\xA0\x80\"") == "t.json:1:2: invalid UTF-8 in string");      // a raw surrogate
   CHECK(parse_error("\"\xF4\x90\x80\x80\"") == "t.json:1:2: invalid UTF-8 in string");  // > U+10FFFF
-  CHECK(parse_error("\"\xC3\"") == "t.json:1:2: invalid UTF-8 in string");  // truncated sequence
+  CHECK(parse_error("\"\xC3\"") == "t.json:1:2: invalid UTF-8 in string");              // truncated sequence
   // Columns count code points: "é" is one column.
   CHECK(parse_error("[\"\xC3\xA9\", x]") == "t.json:1:7: expected a value");
 }
@@ -247,7 +262,8 @@ TEST_CASE("JsonField reads typed values and names the file and field in errors")
     "name": "crossing",
     "obstacle": {"size": [1.5, "big", 35], "solid": true, "colour2": 1},
     "count": 3, "ratio": 2.5, "thousand": 1e3, "huge": 1e20, "none": null
-  })", "scenario_1.json");
+  })",
+                                   "scenario_1.json");
   const JsonField root(doc, "scenario_1.json");
 
   CHECK(root.at("name").as_string() == "crossing");

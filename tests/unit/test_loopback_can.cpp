@@ -42,7 +42,10 @@ bool is_numbered_frame(const CanFrame& f, std::uint32_t n) {
 
 // Out of line so the optimiser cannot elide the allocation of the positive control.
 [[gnu::noinline]] void* opaque(void* p) {
-  asm volatile("" : : "r"(p) : "memory");
+  asm volatile(""
+               :
+               : "r"(p)
+               : "memory");
   return p;
 }
 
@@ -260,7 +263,7 @@ TEST_CASE("bus off: both nodes report it, send and receive fail, recovery restor
   REQUIRE(bus.node_b().try_send(numbered_frame(3)) == Status::io_error);
   REQUIRE(bus.node_b().try_receive(out) == Status::io_error);
   REQUIRE(bus.node_a().try_receive(out) == Status::io_error);
-  REQUIRE(is_numbered_frame(out, 77));  // untouched by a failed receive
+  REQUIRE(is_numbered_frame(out, 77));                 // untouched by a failed receive
   REQUIRE(bus.node_a().error_state().tx_errors == 1);  // a frame it failed to send
   REQUIRE(bus.node_b().error_state().tx_errors == 1);
   REQUIRE(bus.node_b().error_state().rx_overruns == 0);

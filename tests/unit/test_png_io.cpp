@@ -94,7 +94,9 @@ TEST_CASE("read_png names the path in its errors") {
   std::ofstream(truncated.path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size() / 2));
   const std::string truncated_error = error_of_read(truncated.path);
   CHECK(truncated_error.rfind(truncated.path + ": ", 0) == 0);
-  INFO(missing_error << "\n" << text_error << "\n" << truncated_error);
+  INFO(missing_error << "\n"
+                     << text_error << "\n"
+                     << truncated_error);
   CHECK(truncated_error.size() > truncated.path.size() + 2);  // libpng said something
 }
 
@@ -178,7 +180,7 @@ TEST_CASE("drawing primitives hit the pixels expected and clip at the edges") {
   CHECK(circle.at(8, 5) == red);
   CHECK(circle.at(5, 2) == red);
   CHECK(circle.at(9, 5) == black);
-  CHECK(circle.at(8, 8) == black);  // the corner of the bounding box is outside
+  CHECK(circle.at(8, 8) == black);        // the corner of the bounding box is outside
   CHECK(count_not(circle, black) == 29);  // lattice points with dx² + dy² ≤ 9
 }
 

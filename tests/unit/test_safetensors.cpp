@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "runtime/host/cli/tool_main.hpp"
-#include "runtime/host/cli/number_file.hpp"
 #include "hal/base/little_endian.hpp"
+#include "runtime/host/cli/number_file.hpp"
+#include "runtime/host/cli/tool_main.hpp"
 #include "runtime/host/model_io/safetensors.hpp"
 
 using namespace erm::model_io;
@@ -61,11 +61,11 @@ const Bytes& hand_built() {
            "\"encoder.weight\":{\"dtype\":\"F32\",\"shape\":[2,3],\"data_offsets\":[16,40]}}"
            "  ");
     const Bytes data = {
-        7,    0,    0,    0,    0,    0, 0, 0,           // step: int64 7
-        0,    0,    0x80, 0x3F, 0,    0, 0, 0xC0,        // decoder.bias: 1.0f, -2.0f
-        0,    0,    0,    0,    0,    0, 0, 0x3F,        // encoder.weight: 0.0f, 0.5f,
-        0,    0,    0x80, 0x3F, 0,    0, 0xC0, 0x3F,     //   1.0f, 1.5f,
-        0,    0,    0,    0x40, 0,    0, 0x20, 0x40,     //   2.0f, 2.5f
+        7, 0, 0, 0, 0, 0, 0, 0,              // step: int64 7
+        0, 0, 0x80, 0x3F, 0, 0, 0, 0xC0,     // decoder.bias: 1.0f, -2.0f
+        0, 0, 0, 0, 0, 0, 0, 0x3F,           // encoder.weight: 0.0f, 0.5f,
+        0, 0, 0x80, 0x3F, 0, 0, 0xC0, 0x3F,  //   1.0f, 1.5f,
+        0, 0, 0, 0x40, 0, 0, 0x20, 0x40,     //   2.0f, 2.5f
     };
     b.insert(b.end(), data.begin(), data.end());
     return b;

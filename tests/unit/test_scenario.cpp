@@ -199,7 +199,8 @@ TEST_CASE("target_speed_kmh defaults to 20; a cylinder part loads") {
 
 TEST_CASE("malformed files: one line naming the file, the field and the problem") {
   CHECK(load_error(edited(R"(  "episode_s": 30,
-)", "")) == "bad.json: missing field 'episode_s'");
+)",
+                          "")) == "bad.json: missing field 'episode_s'");
   CHECK(load_error(edited(R"("ego": {"start_distance_m": 60, )", R"("ego": {)")) ==
         "bad.json: ego: missing field 'start_distance_m'");
   CHECK(load_error(edited(R"("id": 1)", R"("id": "1")")) == "bad.json: id: expected a number, got a string");

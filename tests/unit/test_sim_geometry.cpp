@@ -149,14 +149,11 @@ TEST_CASE("box clearance against a brute-force reference on sampled boundaries")
   constexpr int kPerEdge = 250;
   int apart = 0, overlapping = 0;
   for (int trial = 0; trial < 60; ++trial) {
-    const OrientedBox2 a{{0.0, 0.0}, uniform(rng, 0.3, 2.5), uniform(rng, 0.3, 1.5),
-                         uniform(rng, -kPi, kPi)};
-    const OrientedBox2 b{{uniform(rng, -5.0, 5.0), uniform(rng, -5.0, 5.0)}, uniform(rng, 0.3, 2.5),
-                         uniform(rng, 0.3, 1.5), uniform(rng, -kPi, kPi)};
+    const OrientedBox2 a{{0.0, 0.0}, uniform(rng, 0.3, 2.5), uniform(rng, 0.3, 1.5), uniform(rng, -kPi, kPi)};
+    const OrientedBox2 b{{uniform(rng, -5.0, 5.0), uniform(rng, -5.0, 5.0)}, uniform(rng, 0.3, 2.5), uniform(rng, 0.3, 1.5), uniform(rng, -kPi, kPi)};
     const auto pa = boundary_samples(a, kPerEdge);
     const auto pb = boundary_samples(b, kPerEdge);
-    const double h = 2.0 * std::max({a.half_length_m, a.half_width_m, b.half_length_m,
-                                     b.half_width_m}) / kPerEdge;
+    const double h = 2.0 * std::max({a.half_length_m, a.half_width_m, b.half_length_m, b.half_width_m}) / kPerEdge;
     double reference = 1e300;
     bool sample_inside = false;
     for (const Vec2& p : pa) {
@@ -291,7 +288,7 @@ TEST_CASE("segment queries") {
   REQUIRE(p.distance_m == Approx(5.0));
   const Segment2 diagonal{{0.0, 0.0}, {3.0, 4.0}};
   p = project(diagonal, {4.0, 3.0});
-  REQUIRE(p.s_m == Approx(4.8));          // (4, 3) . (0.6, 0.8)
+  REQUIRE(p.s_m == Approx(4.8));         // (4, 3) . (0.6, 0.8)
   REQUIRE(p.lateral_m == Approx(-1.4));  // right of travel
   REQUIRE(diagonal.heading_at(1.0) == Approx(std::atan2(4.0, 3.0)));
   REQUIRE(diagonal.point_at(2.5).x == Approx(1.5));
@@ -337,8 +334,7 @@ TEST_CASE("arc queries: a right-hand quarter circle") {
 TEST_CASE("arc queries against a densely sampled arc") {
   std::mt19937 rng(7u);
   for (int trial = 0; trial < 40; ++trial) {
-    const Arc2 arc{{uniform(rng, -5, 5), uniform(rng, -5, 5)}, uniform(rng, 5, 40),
-                   uniform(rng, -kPi, kPi), uniform(rng, -2.5, 2.5)};
+    const Arc2 arc{{uniform(rng, -5, 5), uniform(rng, -5, 5)}, uniform(rng, 5, 40), uniform(rng, -kPi, kPi), uniform(rng, -2.5, 2.5)};
     const Vec2 point = arc.centre + uniform(rng, 0.0, 60.0) * unit_at(uniform(rng, -kPi, kPi));
     constexpr int kSamples = 20000;
     double best = 1e300, best_s = 0.0;

@@ -344,7 +344,7 @@ TEST_CASE("a stale policy command is detected exactly past policy_timeout_ms", "
   const TickOutput out = b->tick(kNominal);
   REQUIRE(out.state == SupervisorState::failsafe);
   REQUIRE(has(out.flags, TickFlag::policy_stale));
-  REQUIRE(out.error == kNominal);  // the frame was fine: e_t is still measured...
+  REQUIRE(out.error == kNominal);                          // the frame was fine: e_t is still measured...
   REQUIRE(b->supervisor.detector().window().size() == 5);  // ...and the window keeps filling
   require_transition(b->last_transition(), out.tick, SupervisorState::monitoring, SupervisorState::failsafe,
                      TransitionReason::policy_stale);
@@ -417,7 +417,7 @@ TEST_CASE("failsafe recovery needs recovery_ticks healthy ticks in a row", "[sup
   b->frame_age = {};
   REQUIRE(b->tick(kNominal).state == SupervisorState::failsafe);  // 1 healthy
   REQUIRE(b->tick(kNominal).state == SupervisorState::failsafe);  // 2 healthy
-  b->policy = {kNan, 0.5};                                         // the count restarts
+  b->policy = {kNan, 0.5};                                        // the count restarts
   REQUIRE(b->tick(kNominal).state == SupervisorState::failsafe);
   REQUIRE(b->supervisor.transitions().size() == 2);  // staying in failsafe logs nothing new
   b->policy = {0.7, 0.4};

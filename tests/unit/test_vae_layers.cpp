@@ -154,7 +154,8 @@ TEST_CASE("dense layer forward and gradients", "[vae][layers]") {
   dense_backward(l, batch, w.data(), in.data(), r.data(), gw.data(), gb.data(), gin.data());
   const double h = 1e-6;
   for (auto* pair : {&w, &bias, &in}) {
-    const auto& analytic = pair == &w ? gw : pair == &bias ? gb : gin;
+    const auto& analytic = pair == &w ? gw : pair == &bias ? gb
+                                                           : gin;
     for (std::size_t k = 0; k < pair->size(); ++k) {
       const double keep = (*pair)[k];
       (*pair)[k] = keep + h;

@@ -146,7 +146,7 @@ TEST_CASE("steady-state turn radius is L / tan(delta) at the rear axle") {
     VehicleState s = cruising(5.0);
     const ActuatorCommand command{0.0, 0.0, steering};
     for (int tick = 0; tick < 100; ++tick) model.step(s, command);  // 5 s: the lag has settled
-    const double delta = -steering * p.max_steer_angle_rad;          // negative command = left
+    const double delta = -steering * p.max_steer_angle_rad;         // negative command = left
     REQUIRE(s.steer_angle_rad == Approx(delta).epsilon(1e-12));
     const double expected = p.wheelbase_m / std::tan(std::abs(delta));
     Vec2 points[3];

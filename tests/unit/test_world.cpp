@@ -236,10 +236,10 @@ TEST_CASE("uniform_ground_kind names a band only when the whole range lies insid
   REQUIRE(uniform_ground_kind(4.0, 5.5) == GroundKind::sidewalk);
   REQUIRE(uniform_ground_kind(6.0, 1e6) == GroundKind::verge);
   REQUIRE(uniform_ground_kind(3.27, 3.38) == GroundKind::edge_marking);
-  REQUIRE_FALSE(uniform_ground_kind(0.0, 0.05));   // the dashes depend on s
-  REQUIRE_FALSE(uniform_ground_kind(3.0, 3.3));    // lane into edge line
-  REQUIRE_FALSE(uniform_ground_kind(3.0, 3.45));   // lane, edge line, gutter: lane at both ends
-  REQUIRE_FALSE(uniform_ground_kind(5.5, 6.0));    // sidewalk into verge
+  REQUIRE_FALSE(uniform_ground_kind(0.0, 0.05));                  // the dashes depend on s
+  REQUIRE_FALSE(uniform_ground_kind(3.0, 3.3));                   // lane into edge line
+  REQUIRE_FALSE(uniform_ground_kind(3.0, 3.45));                  // lane, edge line, gutter: lane at both ends
+  REQUIRE_FALSE(uniform_ground_kind(5.5, 6.0));                   // sidewalk into verge
   REQUIRE_FALSE(uniform_ground_kind(0.2, xs::kEdgeLineInner_m));  // a boundary itself is out
 }
 
@@ -286,10 +286,10 @@ TEST_CASE("the ground grid answers exactly as ground_at", "[world][ground]") {
 }
 
 TEST_CASE("the obstacle-like colour rule", "[world][colour]") {
-  REQUIRE(is_obstacle_like({0, 200, 0}));      // green car
-  REQUIRE(is_obstacle_like({220, 20, 20}));    // red car
-  REQUIRE(is_obstacle_like({20, 40, 220}));    // blue car
-  REQUIRE(is_obstacle_like({255, 140, 0}));    // orange car
+  REQUIRE(is_obstacle_like({0, 200, 0}));    // green car
+  REQUIRE(is_obstacle_like({220, 20, 20}));  // red car
+  REQUIRE(is_obstacle_like({20, 40, 220}));  // blue car
+  REQUIRE(is_obstacle_like({255, 140, 0}));  // orange car
   REQUIRE_FALSE(is_obstacle_like({128, 128, 128}));
   REQUIRE_FALSE(is_obstacle_like({214, 200, 170}));  // beige
   REQUIRE_FALSE(is_obstacle_like({120, 140, 110}));  // muted green: saturation 0.21

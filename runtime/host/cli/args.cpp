@@ -122,7 +122,8 @@ long Args::get_int(const std::string& name, long min, long max) const {
 
 std::string Args::usage() const {
   std::ostringstream out;
-  out << "usage: " << program_ << " [options]\n\n" << summary_ << "\n\noptions:\n";
+  out << "usage: " << program_ << " [options]\n\n"
+      << summary_ << "\n\noptions:\n";
   for (const auto& name : order_) {
     const Spec& s = specs_.at(name);
     std::string left = "  --" + name + (s.metavar.empty() ? "" : " " + s.metavar);

@@ -28,7 +28,7 @@ class Args {
   // Parses argv[first..argc). Returns false when --help was asked for (usage already printed).
   bool parse(int argc, const char* const* argv, int first = 1);
 
-  bool has(const std::string& name) const;  // given on the command line (or has a fallback)
+  bool has(const std::string& name) const;    // given on the command line (or has a fallback)
   bool given(const std::string& name) const;  // given on the command line
   std::string get(const std::string& name) const;
   double get_double(const std::string& name) const;

@@ -71,7 +71,8 @@ AtomicOutput::AtomicOutput(std::string path, std::ios::openmode mode, Temporary 
   }
   if (fs::path(target_).filename().empty()) throw InputError(path_ + ": cannot write: not a file name");
   const bool partial = temporary == Temporary::partial;
-  temp_ = in_place ? target_ : partial ? target_ + ".partial" : temporary_beside(target_);
+  temp_ = in_place ? target_ : partial ? target_ + ".partial"
+                                       : temporary_beside(target_);
   keep_on_discard_ = partial;
 
   errno = 0;

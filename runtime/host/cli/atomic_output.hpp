@@ -46,7 +46,8 @@ class ErrnoFilebuf : public std::filebuf {
 
 class AtomicOutput : public std::ostream {
  public:
-  enum class Temporary : std::uint8_t { hidden, partial };
+  enum class Temporary : std::uint8_t { hidden,
+                                        partial };
   // Throws InputError "PATH: cannot write: REASON" if the temporary file cannot be created.
   explicit AtomicOutput(std::string path, std::ios::openmode mode = std::ios::out,
                         Temporary temporary = Temporary::hidden);
@@ -64,8 +65,8 @@ class AtomicOutput : public std::ostream {
  private:
   void discard() noexcept;
 
-  std::string path_;   // as given, for messages
-  std::string target_; // where the rename goes (a symbolic link resolved)
+  std::string path_;    // as given, for messages
+  std::string target_;  // where the rename goes (a symbolic link resolved)
   std::string temp_;
   detail::ErrnoFilebuf buffer_;
   bool open_ = false;

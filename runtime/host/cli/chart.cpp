@@ -13,7 +13,9 @@ constexpr Rgb kText{30, 30, 30};
 
 std::string tick_label(double v, double step) {
   char text[32];
-  std::snprintf(text, sizeof text, step >= 1.0 ? "%.0f" : step >= 0.1 ? "%.1f" : "%.2f", v);
+  std::snprintf(text, sizeof text, step >= 1.0 ? "%.0f" : step >= 0.1 ? "%.1f"
+                                                                      : "%.2f",
+                v);
   return text;
 }
 

@@ -21,7 +21,12 @@ namespace erm::cli {
 
 class JsonValue {
  public:
-  enum class Kind { null, boolean, number, string, array, object };
+  enum class Kind { null,
+                    boolean,
+                    number,
+                    string,
+                    array,
+                    object };
   using Array = std::vector<JsonValue>;
   using Member = std::pair<std::string, JsonValue>;
   using Object = std::vector<Member>;  // in document order; keys are unique
@@ -90,7 +95,7 @@ class JsonField {
   [[noreturn]] void fail(const std::string& problem) const;  // for checks of the caller's own
 
   // Objects.
-  JsonField at(std::string_view key) const;  // required member: "missing field 'key'"
+  JsonField at(std::string_view key) const;                   // required member: "missing field 'key'"
   std::optional<JsonField> find(std::string_view key) const;  // optional member
   bool has(std::string_view key) const;
   std::vector<std::pair<std::string, JsonField>> members() const;
@@ -110,7 +115,7 @@ class JsonField {
   // Exact integers only: an integer literal that fits int64, or a number such as 1e3 whose
   // double is integral and within ±2^53 (where doubles are exact).
   std::int64_t as_integer() const;
-  double number_in(double min, double max) const;  // inclusive
+  double number_in(double min, double max) const;                     // inclusive
   std::int64_t integer_in(std::int64_t min, std::int64_t max) const;  // inclusive
 
  private:

@@ -25,7 +25,7 @@ struct RgbImage {
   RgbImage(int w, int h, Rgb background = {});  // throws std::invalid_argument if w or h < 0
 
   bool contains(int x, int y) const { return x >= 0 && y >= 0 && x < width && y < height; }
-  Rgb at(int x, int y) const;  // precondition: contains(x, y)
+  Rgb at(int x, int y) const;     // precondition: contains(x, y)
   void set(int x, int y, Rgb c);  // outside the image: ignored, so drawing clips
   friend bool operator==(const RgbImage&, const RgbImage&) = default;
 };

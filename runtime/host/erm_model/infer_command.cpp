@@ -6,14 +6,14 @@
 
 #include "algorithms/int8/int8_vae.hpp"
 #include "algorithms/vae/float_vae.hpp"
-#include "runtime/host/cli/tool_main.hpp"
 #include "runtime/host/cli/args.hpp"
 #include "runtime/host/cli/json_writer.hpp"
 #include "runtime/host/cli/number_file.hpp"
 #include "runtime/host/cli/png_io.hpp"
-#include "runtime/model_io/int8_file.hpp"
-#include "runtime/host/model_io/vae_file.hpp"
+#include "runtime/host/cli/tool_main.hpp"
 #include "runtime/host/erm_model/commands.hpp"
+#include "runtime/host/model_io/vae_file.hpp"
+#include "runtime/model_io/int8_file.hpp"
 
 namespace erm::tools {
 
@@ -68,8 +68,7 @@ int infer_command(int argc, const char* const* argv) {
   }
   if (args.given("json")) {
     cli::JsonWriter json(std::cout);
-    json.begin_object().field("error", error).field("image", args.get("image")).field("model", model_path)
-        .field("precision", is_int8 ? "int8" : "float");
+    json.begin_object().field("error", error).field("image", args.get("image")).field("model", model_path).field("precision", is_int8 ? "int8" : "float");
     json.key("mu").begin_array();
     for (float m : mu) json.value(static_cast<double>(m));
     json.end_array().end_object();

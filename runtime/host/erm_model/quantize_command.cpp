@@ -11,13 +11,13 @@
 #include "algorithms/int8/int8_vae.hpp"
 #include "algorithms/int8/quantizer.hpp"
 #include "algorithms/vae/float_vae.hpp"
-#include "runtime/host/cli/tool_main.hpp"
 #include "runtime/host/cli/args.hpp"
 #include "runtime/host/cli/json_writer.hpp"
 #include "runtime/host/cli/summary_stats.hpp"
+#include "runtime/host/cli/tool_main.hpp"
+#include "runtime/host/erm_model/commands.hpp"
 #include "runtime/host/model_io/int8_write.hpp"
 #include "runtime/host/model_io/vae_file.hpp"
-#include "runtime/host/erm_model/commands.hpp"
 #include "sim/dataset/dataset_file.hpp"
 
 namespace erm::tools {
@@ -92,16 +92,20 @@ int quantize_command(int argc, const char* const* argv) {
 
   if (args.given("json")) {
     cli::JsonWriter json(std::cout);
+    // Builder chains are wrapped by hand: with no column limit clang-format would join them.
+    // clang-format off
     json.begin_object().field("out", args.get("out")).field("bytes", bytes).field("percentile", percentile)
         .field("calibration_frames", static_cast<std::uint64_t>(calib.size()))
         .field("check_frames", static_cast<std::uint64_t>(check.size()));
-    json.key("error_relative").begin_object().field("p50", rel.median).field("p99", rel.p99).field("max", rel.max)
-        .end_object();
+    // clang-format on
+    json.key("error_relative").begin_object().field("p50", rel.median).field("p99", rel.p99).field("max", rel.max).end_object();
     json.key("layers").begin_array();
     for (std::size_t l = 0; l < int8::kLayerCount; ++l)
+      // clang-format off
       json.begin_object().field("name", layer_name(l)).field("range_lo", q.ranges[l].lo).field("range_hi", q.ranges[l].hi)
           .field("scale", static_cast<double>(q.model.layers[l].output.scale))
           .field("zero_point", q.model.layers[l].output.zero_point).field("sqnr_db", sqnr_db(l)).end_object();
+    // clang-format on
     json.end_array().end_object();
   } else {
     std::cout << "wrote " << args.get("out") << " (" << bytes << " bytes), calibrated on " << calib.size()

@@ -17,7 +17,6 @@
 #include "algorithms/vae/parameters.hpp"
 #include "algorithms/vae/vae_trainer.hpp"
 #include "hal/base/crc32.hpp"
-#include "runtime/host/cli/tool_main.hpp"
 #include "runtime/host/cli/args.hpp"
 #include "runtime/host/cli/atomic_output.hpp"
 #include "runtime/host/cli/json_writer.hpp"
@@ -25,8 +24,9 @@
 #include "runtime/host/cli/number_file.hpp"
 #include "runtime/host/cli/progress_bar.hpp"
 #include "runtime/host/cli/summary_stats.hpp"
-#include "runtime/host/model_io/vae_file.hpp"
+#include "runtime/host/cli/tool_main.hpp"
 #include "runtime/host/erm_model/commands.hpp"
+#include "runtime/host/model_io/vae_file.hpp"
 #include "sim/dataset/dataset_file.hpp"
 
 namespace erm::tools {
@@ -74,16 +74,18 @@ void card_json(std::ostream& out, const cli::Args& args, const sim::Dataset& dat
   if (!history.empty()) {
     const auto& v = history.back().validation;
     json.field("final_validation_mse", v.mean);
-    json.key("final_validation_e_t").begin_object().field("mean", v.mean).field("p50", v.median).field("p99", v.p99)
-        .field("max", v.max).end_object();
+    json.key("final_validation_e_t").begin_object().field("mean", v.mean).field("p50", v.median).field("p99", v.p99).field("max", v.max).end_object();
   }
   json.field("training_s", training_s).field("git_revision", args.get("revision"));
   json.key("history").begin_array();
   for (const auto& h : history) {
+    // Builder chains are wrapped by hand: with no column limit clang-format would join them.
+    // clang-format off
     json.begin_object().field("epoch", h.epoch).field("train_loss", h.train_loss)
         .field("train_squared_error", h.train_squared_error).field("train_kl", h.train_kl)
         .field("validation_mse", h.validation.mean).field("validation_p99", h.validation.p99)
         .field("images_per_s", h.images_per_s).end_object();
+    // clang-format on
   }
   json.end_array().end_object();
 }
@@ -159,7 +161,8 @@ int train_command(int argc, const char* const* argv) {
   int first_epoch = 0;
   model_io::VaeCheckpoint resumed;
   if (args.given("resume") && args.given("init")) throw cli::UsageError("--init: not with --resume");
-  const std::string start = args.given("init") ? args.get("init") : args.given("resume") ? args.get("resume") : "";
+  const std::string start = args.given("init") ? args.get("init") : args.given("resume") ? args.get("resume")
+                                                                                         : "";
   if (args.given("init")) {
     model_io::VaeFile init = cli::value_or_throw(model_io::read_vae(start));
     params = std::move(init.parameters);
@@ -213,7 +216,8 @@ int train_command(int argc, const char* const* argv) {
       record.train_kl += loss.kl * weight;
       done += n;
       bar.update(done, "loss " + fixed((record.train_squared_error + config.kl_weight * record.train_kl) /
-                                           static_cast<double>(done), 1));
+                                           static_cast<double>(done),
+                                       1));
     }
     record.images_per_s = static_cast<double>(train_frames) / bar.elapsed_s();
     record.train_squared_error /= static_cast<double>(train_frames);
@@ -250,8 +254,10 @@ int train_command(int argc, const char* const* argv) {
     cli::JsonWriter json(std::cout);
     json.begin_object().field("model", out_path).field("training_s", training_s).key("epochs").begin_array();
     for (const auto& h : history)
+      // clang-format off
       json.begin_object().field("epoch", h.epoch).field("train_loss", h.train_loss)
           .field("validation_mse", h.validation.mean).field("images_per_s", h.images_per_s).end_object();
+    // clang-format on
     json.end_array().end_object();
   }
   return 0;

@@ -23,12 +23,12 @@
 #include <string_view>
 #include <vector>
 
-#include "runtime/host/model_io/dtype.hpp"
 #include "hal/base/expected.hpp"
+#include "runtime/host/model_io/dtype.hpp"
 
 namespace erm::model_io {
 
-using Shape = std::vector<std::uint64_t>;  // outermost dimension first; {} is a scalar
+using Shape = std::vector<std::uint64_t>;             // outermost dimension first; {} is a scalar
 using Metadata = std::map<std::string, std::string>;  // sorted, so written deterministically
 
 // Headers longer than this are refused before anything is allocated for them (the Rust
@@ -47,7 +47,7 @@ struct SafetensorsFile {
   std::string source;               // the path (or name) it was read from, for messages
   std::vector<TensorInfo> tensors;  // in data-buffer order
   Metadata metadata;
-  std::vector<std::uint8_t> data;   // the data buffer
+  std::vector<std::uint8_t> data;  // the data buffer
 
   const TensorInfo* find(std::string_view name) const noexcept;  // nullptr if absent
   std::span<const std::uint8_t> bytes(const TensorInfo& tensor) const noexcept;
@@ -88,6 +88,6 @@ base::Expected<std::vector<std::uint8_t>> serialize_safetensors(std::span<const 
 // Serializes and writes to `path` through a temporary file beside it, renamed into place, so
 // `path` is either the old file or the complete new one. Returns the bytes written.
 base::Expected<std::uint64_t> write_safetensors(const std::string& path, std::span<const TensorView> tensors,
-                                         const Metadata& metadata = {});
+                                                const Metadata& metadata = {});
 
 }  // namespace erm::model_io

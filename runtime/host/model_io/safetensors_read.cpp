@@ -4,9 +4,9 @@
 #include <new>
 #include <string>
 
+#include "hal/base/little_endian.hpp"
 #include "runtime/host/cli/input_file.hpp"
 #include "runtime/host/cli/json_value.hpp"
-#include "hal/base/little_endian.hpp"
 #include "runtime/host/model_io/printable.hpp"
 #include "runtime/host/model_io/safetensors.hpp"
 

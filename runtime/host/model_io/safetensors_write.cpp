@@ -3,9 +3,9 @@
 #include <set>
 #include <string>
 
+#include "hal/base/little_endian.hpp"
 #include "runtime/host/cli/atomic_output.hpp"
 #include "runtime/host/cli/json_value.hpp"
-#include "hal/base/little_endian.hpp"
 #include "runtime/host/model_io/printable.hpp"
 #include "runtime/host/model_io/safetensors.hpp"
 
@@ -141,7 +141,7 @@ base::Expected<std::vector<std::uint8_t>> serialize_safetensors(std::span<const 
 }
 
 base::Expected<std::uint64_t> write_safetensors(const std::string& path, std::span<const TensorView> tensors,
-                                         const Metadata& metadata) {
+                                                const Metadata& metadata) {
   using Result = base::Expected<std::uint64_t>;
   auto bytes = serialize_safetensors(tensors, metadata);
   if (!bytes.ok()) return Result::failure(path + ": cannot write: " + bytes.error());

@@ -37,7 +37,9 @@ std::string non_finite_problem(const SafetensorsFile& file, std::string_view nam
   const auto bad = std::find_if(values.begin(), values.end(), [](float v) { return !std::isfinite(v); });
   if (bad == values.end()) return "";
   return file.source + ": " + tensor_label(name) + ": element " + std::to_string(bad - values.begin()) + " is " +
-         (std::isnan(*bad) ? "NaN" : *bad > 0 ? "+Inf" : "-Inf") + " (a model with non-finite weights is refused)";
+         (std::isnan(*bad) ? "NaN" : *bad > 0 ? "+Inf"
+                                              : "-Inf") +
+         " (a model with non-finite weights is refused)";
 }
 
 base::Expected<VaeFile> decode_vae(const SafetensorsFile& file, bool allow_optimizer_state) {
@@ -45,7 +47,7 @@ base::Expected<VaeFile> decode_vae(const SafetensorsFile& file, bool allow_optim
     const bool optimizer = t.name == kFirstMoment || t.name == kSecondMoment;
     if (!is_vae_tensor(t.name) && !(optimizer && allow_optimizer_state))
       return base::Expected<VaeFile>::failure(file.source + ": " + tensor_label(t.name) +
-                                       ": not a parameter of the World Models VAE (encoder.conv1 ... decoder.deconv4)");
+                                              ": not a parameter of the World Models VAE (encoder.conv1 ... decoder.deconv4)");
   }
   VaeFile out;
   out.metadata = file.metadata;
@@ -129,7 +131,7 @@ Encoded encode_vae(const std::vector<float>& parameters) {
 base::Expected<std::uint64_t> write_vae(const std::string& path, const std::vector<float>& parameters, const Metadata& metadata) {
   if (parameters.size() != vae::kParameterCount)
     return base::Expected<std::uint64_t>::failure(path + ": " + std::to_string(parameters.size()) + " parameters, the VAE has " +
-                                           std::to_string(vae::kParameterCount));
+                                                  std::to_string(vae::kParameterCount));
   const Encoded e = encode_vae(parameters);
   return write_safetensors(path, e.views, metadata);
 }
@@ -138,7 +140,7 @@ base::Expected<std::uint64_t> write_vae_checkpoint(const std::string& path, cons
   if (checkpoint.model.parameters.size() != vae::kParameterCount ||
       checkpoint.first_moment.size() != vae::kParameterCount || checkpoint.second_moment.size() != vae::kParameterCount)
     return base::Expected<std::uint64_t>::failure(path + ": checkpoint arrays are not " + std::to_string(vae::kParameterCount) +
-                                           " values each");
+                                                  " values each");
   Encoded e = encode_vae(checkpoint.model.parameters);
   const Shape block{vae::kParameterCount};
   e.bytes.push_back(f32_bytes(checkpoint.first_moment));

@@ -34,7 +34,7 @@ base::Expected<VaeFile> read_vae(const std::string& path, bool allow_optimizer_s
 base::Expected<VaeCheckpoint> read_vae_checkpoint(const std::string& path);
 
 base::Expected<std::uint64_t> write_vae(const std::string& path, const std::vector<float>& parameters,
-                                 const Metadata& metadata);
+                                        const Metadata& metadata);
 base::Expected<std::uint64_t> write_vae_checkpoint(const std::string& path, const VaeCheckpoint& checkpoint);
 
 }  // namespace erm::model_io

@@ -12,13 +12,13 @@
 #include <span>
 #include <string>
 
-#include "hal/base/ring_buffer.hpp"
 #include <memory>
+#include "hal/base/ring_buffer.hpp"
 
-#include "runtime/host/cli/atomic_output.hpp"
-#include "runtime/host/cli/json_writer.hpp"
 #include "runtime/executive/supervisor_state.hpp"
 #include "runtime/executive/tick_io.hpp"
+#include "runtime/host/cli/atomic_output.hpp"
+#include "runtime/host/cli/json_writer.hpp"
 
 namespace erm::executive {
 

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "runtime/host/cli/args.hpp"
-#include "runtime/host/cli/progress_bar.hpp"
 #include "runtime/host/cli/png_io.hpp"
+#include "runtime/host/cli/progress_bar.hpp"
 #include "sim/render/frame_png.hpp"
 #include "sim/tools/erm_sim/approach.hpp"
 #include "sim/tools/erm_sim/commands.hpp"

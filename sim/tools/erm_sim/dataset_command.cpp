@@ -50,9 +50,11 @@ int dataset_command(int argc, const char* const* argv) {
       .option("lateral-offset-m", "M", "perturbed drives start displaced by up to M m from the lane centre", "0")
       .option("perturbed-share", "P", "share of the drives that start perturbed (with H or M > 0)", "0.5")
       .option("approach-share", "P", "share of the drives that start on a scenario's approach: the forward\n"
-              "lane, 10-90 m before location A-E", "0")
+                                     "lane, 10-90 m before location A-E",
+              "0")
       .option("lighting", "KIND", "drawn (per drive, the robustness suite's ranges) or fixed (the paper\n"
-              "suite's one light, METHOD.md D3)", "drawn");
+                                  "suite's one light, METHOD.md D3)",
+              "drawn");
   if (!args.parse(argc, argv, 2)) return 0;
   const auto frames = static_cast<std::uint64_t>(args.get_int("frames", 1, 100'000'000));
   const auto seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));

@@ -43,7 +43,9 @@ namespace erm::sim_tool {
 namespace {
 
 executive::FixedRateLoop* g_loop = nullptr;
-extern "C" void on_signal(int) { if (g_loop) g_loop->request_stop(); }
+extern "C" void on_signal(int) {
+  if (g_loop) g_loop->request_stop();
+}
 
 std::string scenario_path(const std::string& text) {
   const bool number = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
@@ -224,9 +226,11 @@ int ecu_command(int argc, const char* const* argv) {
         .field("ticks", loop.stats().ticks)
         .field("responses", static_cast<std::uint64_t>(responses));
     json.key("trigger_centre_m");
-    if (outcome.at_trigger) json.value(outcome.at_trigger->centre_m); else json.null();
+    if (outcome.at_trigger) json.value(outcome.at_trigger->centre_m);
+    else json.null();
     json.key("trigger_bumper_gap_m");
-    if (outcome.at_trigger) json.value(outcome.at_trigger->bumper_gap_m); else json.null();
+    if (outcome.at_trigger) json.value(outcome.at_trigger->bumper_gap_m);
+    else json.null();
     json.field("overruns", loop.stats().overruns)
         .field("missed_periods", loop.stats().missed_periods)
         .field("tick_ms_p50", compute.median)

@@ -36,7 +36,6 @@
 #include "algorithms/detection/emergency_detector.hpp"
 #include "algorithms/int8/int8_vae.hpp"
 #include "algorithms/vae/float_vae.hpp"
-#include "runtime/host/cli/tool_main.hpp"
 #include "runtime/host/cli/args.hpp"
 #include "runtime/host/cli/atomic_output.hpp"
 #include "runtime/host/cli/chart.hpp"
@@ -45,17 +44,18 @@
 #include "runtime/host/cli/number_file.hpp"
 #include "runtime/host/cli/progress_bar.hpp"
 #include "runtime/host/cli/summary_stats.hpp"
-#include "runtime/model_io/int8_file.hpp"
+#include "runtime/host/cli/tool_main.hpp"
 #include "runtime/host/model_io/vae_file.hpp"
+#include "runtime/model_io/int8_file.hpp"
 #include "sim/autopilot/autopilot.hpp"
 #include "sim/episode/episode.hpp"
+#include "sim/experiment/thresholds.hpp"
 #include "sim/render/frame_detail.hpp"
 #include "sim/render/frame_png.hpp"
 #include "sim/render/lighting.hpp"
 #include "sim/render/renderer.hpp"
-#include "sim/experiment/thresholds.hpp"
-#include "sim/simulator/simulator.hpp"
 #include "sim/scenario/scenario.hpp"
+#include "sim/simulator/simulator.hpp"
 #include "sim/tools/erm_sim/commands.hpp"
 #include "sim/world/town_map.hpp"
 
@@ -68,14 +68,14 @@ constexpr double kRiseFactor = 1.2;
 struct Tick {
   double distance_m;  // along the lane, centre to centre
   double obstacle_error, nominal_error;
-  double nominal_blur_error;  // the nominal frame's 3 x 3 box-blur error (its detail reference)
-  double nominal_yawed_error = 0.0;  // with --yaw-offset: the nominal view, the car turned
+  double nominal_blur_error;                                   // the nominal frame's 3 x 3 box-blur error (its detail reference)
+  double nominal_yawed_error = 0.0;                            // with --yaw-offset: the nominal view, the car turned
   double obstacle_error_int8 = 0.0, nominal_error_int8 = 0.0;  // with --int8
 };
 
 struct Models {
   vae::FloatVae* float_model;
-  int8::Int8Vae* int8_model;  // may be null
+  int8::Int8Vae* int8_model;    // may be null
   double yaw_offset_rad = 0.0;  // 0: no turned view
 };
 
@@ -298,7 +298,7 @@ int error_profile_command(int argc, const char* const* argv) {
       .option("thresholds", "FILE", "ULe per location (JSON, from toolchain/ship-model.sh), drawn if given")
       .option("int8", "BLOB", "also run the int8 model (.ermq) and report its agreement with the float one")
       .option("yaw-offset", "DEG", "also the nominal view with the car turned DEG degrees (left if > 0),\n"
-              "as a steering response shows it; its error per location in profile.json")
+                                   "as a steering response shows it; its error per location in profile.json")
       .required("out-dir", "DIR", "where the figures and files go")
       .flag("json", "print profile.json on stdout too");
   if (!args.parse(argc, argv, 2)) return 0;
@@ -369,20 +369,25 @@ int error_profile_command(int argc, const char* const* argv) {
     json.begin_object().field("model", args.get("model")).field("runs_per_scenario", static_cast<std::uint64_t>(runs));
     json.key("scenarios").begin_array();
     for (const auto& p : profiles) {
+      // Builder chains are wrapped by hand: with no column limit clang-format would join them.
+      // clang-format off
       json.begin_object().field("id", p.scenario->id).field("location", std::string(1, p.scenario->location))
           .field("obstacle", p.scenario->obstacle.type).field("nominal_p99", p.nominal_p99)
           .field("obstacle_peak", p.obstacle_peak).field("rise_distance_m", p.rise_distance_m)
           .field("above_p99_distance_m", p.above_p99_distance_m).end_object();
+      // clang-format on
     }
     json.end_array();
     json.key("nominal_by_location").begin_object();
     for (auto [location, errors] : nominal_by_location) {
       const auto summary = cli::summarize(errors);
       const auto statistic = cli::summarize(statistic_by_location[location]);
+      // clang-format off
       json.key(std::string(1, location)).begin_object().field("n", static_cast<std::uint64_t>(summary.n))
           .field("median", summary.median).field("p99", summary.p99).field("max", summary.max)
           .field("detector_statistic_max", statistic.max)
           .field("blur_3x3_median", cli::summarize(blur_by_location[location]).median);
+      // clang-format on
       if (models.yaw_offset_rad != 0.0)
         json.field("yaw_offset_deg", yaw_offset_deg).field("yawed_median", cli::summarize(yawed_by_location[location]).median);
       json.end_object();
@@ -390,12 +395,14 @@ int error_profile_command(int argc, const char* const* argv) {
     json.end_object();
     if (int8_model) {
       const auto rel = cli::summarize(agreement.relative);
+      // clang-format off
       json.key("int8").begin_object().field("model", args.get("int8"))
           .field("frames", static_cast<std::uint64_t>(rel.n)).field("error_relative_p50", rel.median)
           .field("error_relative_p99", rel.p99).field("error_relative_max", rel.max)
           .field("detector_ticks", agreement.decisions)
           .field("same_decision_fraction", agreement.decisions ? static_cast<double>(agreement.same) / static_cast<double>(agreement.decisions) : 0.0)
           .end_object();
+      // clang-format on
     }
     json.end_object();
   };

@@ -11,16 +11,16 @@
 #include "runtime/host/cli/args.hpp"
 #include "runtime/host/cli/atomic_output.hpp"
 #include "runtime/host/cli/message_text.hpp"
-#include "runtime/host/model_io/observation_loader.hpp"
 #include "runtime/host/cli/number_file.hpp"
 #include "runtime/host/cli/progress_bar.hpp"
+#include "runtime/host/model_io/observation_loader.hpp"
 #include "sim/experiment/campaign.hpp"
 #include "sim/experiment/closed_loop.hpp"
 #include "sim/experiment/objective_map.hpp"
 #include "sim/experiment/report.hpp"
 #include "sim/experiment/responder_registry.hpp"
-#include "sim/experiment/top_down_plot.hpp"
 #include "sim/experiment/thresholds.hpp"
+#include "sim/experiment/top_down_plot.hpp"
 #include "sim/tools/erm_sim/commands.hpp"
 #include "sim/vehicle/vehicle_params.hpp"
 
@@ -82,39 +82,44 @@ int experiment_command(int argc, const char* const* argv) {
       .option("ule-key", "KEY", "which ULe of the file: ule (Burr III, rho = 0.995) or ule_detector", "ule")
       .option("first-action", "KIND", "GP-UCB's data-free first step: neutral, policy or random", "neutral")
       .option("length-scale", "L", "GP-UCB's kernel length-scale in both action components (where the\n"
-              "MAP fit starts; fixed with bo-fixed)", "0.1")
+                                   "MAP fit starts; fixed with bo-fixed)",
+              "0.1")
       .option("smoothing-window", "W", "GP-UCB's moving-average window on e_t before the rate", "3")
       .option("hold-ticks", "H", "GP-UCB variant beyond METHOD.md: each action held H ticks, credited\n"
-              "with the rate at the end of its hold (1 = the paper's)", "1")
+                                 "with the rate at the end of its hold (1 = the paper's)",
+              "1")
       .option("manual-distance", "M", "Test 2's trigger distance, centre to centre along the lane, for every\n"
-              "scenario (default: each scenario file's, 12 m in the paper suite, METHOD.md D5;\n"
-              "9 and 15 m are its sensitivity study)")
+                                      "scenario (default: each scenario file's, 12 m in the paper suite, METHOD.md D5;\n"
+                                      "9 and 15 m are its sensitivity study)")
       .option("end-rule", "RULE", "how a run ends: paper (METHOD.md D4: stopped within 10 m of the\n"
-              "obstacle or passed it = success, still short of it at the end = held\n"
-              "up) or first-campaign (a 1 s standstill anywhere or the episode's\n"
-              "end = success)", "paper")
+                                  "obstacle or passed it = success, still short of it at the end = held\n"
+                                  "up) or first-campaign (a 1 s standstill anywhere or the episode's\n"
+                                  "end = success)",
+              "paper")
       .option("arming", "RULE", "when the detector may fire: steady (its window held steady driving under\n"
-              "the policy, runtime/executive/detector_arming.hpp) or window-full (the\n"
-              "first campaign's rule)", "steady")
+                                "the policy, runtime/executive/detector_arming.hpp) or window-full (the\n"
+                                "first campaign's rule)",
+              "steady")
       .flag("false-alarms", "nominal drives (Test 1 only): every scenario's approach with the camera\n"
-            "blind to the obstacle and no response; reports per scenario and location\n"
-            "the share of drives on which the detector fired (--reps: drives per\n"
-            "scenario, default 50)")
+                            "blind to the obstacle and no response; reports per scenario and location\n"
+                            "the share of drives on which the detector fired (--reps: drives per\n"
+                            "scenario, default 50)")
       .flag("camera-without-poles", "the camera leaves the lamp posts out of its frames (a study of what\n"
-            "they do to the detector; the car still collides with them)")
+                                    "they do to the detector; the car still collides with them)")
       .option("actuators", "KIND", "typical (the car's lags and steering rate) or instant (none, and\n"
-              "lock to lock in about a tick: a sensitivity study)", "typical")
+                                   "lock to lock in about a tick: a sensitivity study)",
+              "typical")
       .flag("obstacle-share", "with --speed 30: also run every run with the camera blind to the\n"
-            "obstacle, and report what the obstacle adds to the early error-rate\n"
-            "(a study of the objective; twice the runs)")
+                              "obstacle, and report what the obstacle adds to the early error-rate\n"
+                              "(a study of the objective; twice the runs)")
       .option("obstacle-share-map", "PNG", "with --obstacle-share and hold:A1:A2 responders: the early\n"
-              "error-rate with the obstacle unseen and the obstacle's share over\n"
-              "the action square")
+                                           "error-rate with the obstacle unseen and the obstacle's share over\n"
+                                           "the action square")
       .option("json", "OUT", "write the summary and every run as JSON")
       .option("markdown", "OUT", "write Table 1, the trigger distances and how the successes came as Markdown")
       .option("figure", "PNG", "write the Figure 3 analogue (scenario 1) here")
       .option("objective-map", "PNG", "with hold:A1:A2 responders: their success % and early error-rate\n"
-              "over the action square")
+                                      "over the action square")
       .option("plots", "DIR", "top-down plots of replications 0 and 1 of the first scenario per responder");
   if (!args.parse(argc, argv, 2)) return 0;
   // Every output path is tried before the campaign, so a bad one fails now, not after it.

@@ -1,0 +1,302 @@
+#include "drivers/camera/shm_frame_channel.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <climits>
+#include <cstdio>
+#include <cstring>
+#include <new>
+#include <optional>
+#include <span>
+
+#include "hal/base/crc32.hpp"
+#include "hal/base/little_endian.hpp"
+#include "hal/base/message_text.hpp"
+
+namespace erm::drivers {
+namespace {
+
+using Writer = base::Expected<std::unique_ptr<ShmFrameWriter>>;
+using Reader = base::Expected<std::unique_ptr<ShmFrameReader>>;
+
+std::string problem(std::string_view name, std::string_view what) {
+  return "shared-memory camera " + base::quote(name) + ": " + std::string(what);
+}
+
+std::string errno_text(const char* call, int error) {
+  return std::string(call) + ": " + std::strerror(error) + " (errno " + std::to_string(error) + ")";
+}
+
+std::string invalid_name(std::string_view name) {
+  return problem(name, "not a POSIX shared-memory name (1 to " + std::to_string(NAME_MAX) + " characters, no '/' but a leading one)");
+}
+
+// What is wrong with the channel whose header is `h`, in an object of `bytes` bytes (at least a
+// header), or nullopt.
+std::optional<std::string> layout_problem(const ShmHeader& h, std::size_t bytes) {
+  // Acquire: pairs with the writer's release store of the magic after the other fields.
+  const std::uint32_t magic = h.magic.load(std::memory_order_acquire);
+  if (magic != kShmMagic) {
+    char text[80];
+    std::snprintf(text, sizeof text, "not a frame channel (magic 0x%08X, expected 0x%08X)", magic, kShmMagic);
+    return text;
+  }
+  if (h.version != kShmLayoutVersion) {
+    return "layout version " + std::to_string(h.version) + ", expected " + std::to_string(kShmLayoutVersion);
+  }
+  if (h.width != hal::kImageWidth || h.height != hal::kImageHeight || h.channels != hal::kImageChannels) {
+    return "frames of " + std::to_string(h.width) + "x" + std::to_string(h.height) + "x" + std::to_string(h.channels) +
+           ", expected " + std::to_string(hal::kImageWidth) + "x" + std::to_string(hal::kImageHeight) + "x" +
+           std::to_string(hal::kImageChannels);
+  }
+  if (h.slot_bytes != sizeof(ShmSlot)) {
+    return "slots of " + std::to_string(h.slot_bytes) + " bytes, expected " + std::to_string(sizeof(ShmSlot));
+  }
+  if (h.slot_count < 2 || h.slot_count > kShmMaxSlotCount) {
+    return std::to_string(h.slot_count) + " slots, expected 2 to " + std::to_string(kShmMaxSlotCount);
+  }
+  if (bytes != shm_channel_bytes(h.slot_count)) {
+    return std::to_string(bytes) + " bytes, expected " + std::to_string(shm_channel_bytes(h.slot_count)) + " for " +
+           std::to_string(h.slot_count) + " slots";
+  }
+  return std::nullopt;
+}
+
+std::string too_small(std::size_t bytes) {
+  return std::to_string(bytes) + " bytes, too small for a frame channel's header (" + std::to_string(sizeof(ShmHeader)) + ")";
+}
+
+void* map(int fd, std::size_t bytes, int protection) noexcept {
+  void* mapping = ::mmap(nullptr, bytes, protection, MAP_SHARED, fd, 0);
+  return mapping == MAP_FAILED ? nullptr : mapping;
+}
+
+// Pixels as native-order 64-bit words, moved with relaxed atomics (see the layout's comment).
+void store_pixels(ShmSlot& slot, const std::uint8_t* pixels, std::size_t from_word, std::size_t to_word) noexcept {
+  for (std::size_t i = from_word; i < to_word; ++i) {
+    std::uint64_t word = 0;
+    std::memcpy(&word, pixels + 8 * i, sizeof word);
+    slot.pixels[i].store(word, std::memory_order_relaxed);
+  }
+}
+
+void load_pixels(const ShmSlot& slot, std::uint8_t* pixels, std::size_t from_word, std::size_t to_word) noexcept {
+  for (std::size_t i = from_word; i < to_word; ++i) {
+    const std::uint64_t word = slot.pixels[i].load(std::memory_order_relaxed);
+    std::memcpy(pixels + 8 * i, &word, sizeof word);
+  }
+}
+
+}  // namespace
+
+std::uint32_t shm_frame_crc(const std::uint8_t* pixels, std::uint32_t sequence, std::int64_t timestamp_ns,
+                            std::uint64_t publication) noexcept {
+  std::uint8_t tail[20];
+  base::store_le(sequence, tail);
+  base::store_le(static_cast<std::uint64_t>(timestamp_ns), tail + 4);
+  base::store_le(publication, tail + 12);
+  const std::uint32_t crc = base::crc32_update(0, std::span<const std::uint8_t>(pixels, hal::kImageValues));
+  return base::crc32_update(crc, tail);
+}
+
+std::string shm_channel_name(std::string_view name) {
+  if (!name.empty() && name.front() == '/') name.remove_prefix(1);
+  if (name.empty() || name.size() > NAME_MAX || name.find('/') != std::string_view::npos) return {};
+  return "/" + std::string(name);
+}
+
+// ---- Writer -------------------------------------------------------------------------------------
+
+Writer ShmFrameWriter::create(std::string_view name) {
+  const std::string channel = shm_channel_name(name);
+  if (channel.empty()) return Writer::failure(invalid_name(name));
+
+  // O_EXCL first, so that we know whether the name is ours to unlink at the end. 0644: readers
+  // may run as another user; they map it read-only anyway.
+  bool created = true;
+  int fd = ::shm_open(channel.c_str(), O_RDWR | O_CREAT | O_EXCL, 0644);
+  if (fd < 0 && errno == EEXIST) {
+    created = false;
+    fd = ::shm_open(channel.c_str(), O_RDWR, 0);
+  }
+  if (fd < 0) return Writer::failure(problem(channel, errno_text("shm_open", errno)));
+  const auto fail = [&](const std::string& what) {  // `what` is formatted before close() moves errno
+    ::close(fd);
+    if (created) ::shm_unlink(channel.c_str());
+    return Writer::failure(problem(channel, what));
+  };
+
+  // One writer: two would interleave their slots and seqlocks. Non-blocking, so a second writer
+  // fails at start-up instead of hanging there.
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    return fail(errno == EWOULDBLOCK ? std::string("another writer has the channel") : errno_text("flock", errno));
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return fail(errno_text("fstat", errno));
+
+  // Empty: ours to set up (new, or created empty by a launcher). Otherwise: a channel to take over,
+  // never resized (a reader mapping it would fault on a shrunk object), only checked.
+  const bool fresh = st.st_size == 0;
+  const std::size_t bytes = fresh ? shm_channel_bytes(kShmSlotCount) : static_cast<std::size_t>(st.st_size);
+  if (fresh && ::ftruncate(fd, static_cast<off_t>(bytes)) != 0) return fail(errno_text("ftruncate", errno));
+  if (bytes < sizeof(ShmHeader)) return fail(too_small(bytes));
+  void* mapping = map(fd, bytes, PROT_READ | PROT_WRITE);
+  if (mapping == nullptr) return fail(errno_text("mmap", errno));
+
+  if (fresh) {
+    // The object is zero-filled; placement new starts the atomics' lifetimes in this process.
+    auto* header = new (mapping) ShmHeader{};
+    header->version = kShmLayoutVersion;
+    header->slot_count = kShmSlotCount;
+    header->slot_bytes = sizeof(ShmSlot);
+    header->width = hal::kImageWidth;
+    header->height = hal::kImageHeight;
+    header->channels = hal::kImageChannels;
+    auto* slots = reinterpret_cast<ShmSlot*>(static_cast<std::uint8_t*>(mapping) + sizeof(ShmHeader));
+    for (std::uint32_t i = 0; i < kShmSlotCount; ++i) new (&slots[i]) ShmSlot{};
+    // Release, last: a reader that sees the magic sees the fields above.
+    header->magic.store(kShmMagic, std::memory_order_release);
+  } else if (auto wrong = layout_problem(*static_cast<const ShmHeader*>(mapping), bytes)) {
+    ::munmap(mapping, bytes);
+    return fail(*wrong);
+  }
+  return std::unique_ptr<ShmFrameWriter>(new ShmFrameWriter(channel, fd, mapping, bytes, created));
+}
+
+ShmFrameWriter::ShmFrameWriter(std::string name, int fd, void* mapping, std::size_t bytes, bool created) noexcept
+    : name_(std::move(name)),
+      fd_(fd),
+      header_(static_cast<ShmHeader*>(mapping)),
+      slots_(reinterpret_cast<ShmSlot*>(static_cast<std::uint8_t*>(mapping) + sizeof(ShmHeader))),
+      mapping_bytes_(bytes),
+      slot_count_(header_->slot_count),
+      created_(created),
+      // A taken-over channel continues its numbering: its readers see the next frame as new.
+      first_publication_(header_->newest.load(std::memory_order_relaxed) + 1),
+      next_publication_(first_publication_) {}
+
+ShmFrameWriter::~ShmFrameWriter() {
+  ::munmap(header_, mapping_bytes_);
+  ::close(fd_);  // releases the writer lock
+  if (created_) ::shm_unlink(name_.c_str());
+}
+
+void ShmFrameWriter::publish(const hal::Image& frame) noexcept {
+  const std::uint64_t publication = next_publication_++;
+  // Slot of publication p: (p - 1) % slot_count. The newest complete slot is that of p - 1, a
+  // different one, so readers copying it are not disturbed; a reader is only torn when it is
+  // still copying a slot slot_count - 1 publications later.
+  ShmSlot& slot = slots_[(publication - 1) % slot_count_];
+  const std::int64_t timestamp_ns = frame.timestamp.time_since_epoch().count();
+  // Computed before the slot is opened, so the odd window is only the copy.
+  const std::uint32_t crc = shm_frame_crc(frame.pixels.data(), frame.sequence, timestamp_ns, publication);
+
+  // Open: an odd seqlock. (v + 1) | 1 is odd even when a writer died here and left v odd.
+  const std::uint32_t opened = (slot.seqlock.load(std::memory_order_relaxed) + 1) | 1U;
+  slot.seqlock.store(opened, std::memory_order_relaxed);
+  // Release fence: orders the odd value before every field store below. A reader that loads any
+  // of those fields and then runs its acquire fence is guaranteed to see the seqlock at `opened`
+  // or later when it checks again, so a copy mixing two frames is always caught.
+  std::atomic_thread_fence(std::memory_order_release);
+  slot.crc.store(crc, std::memory_order_relaxed);
+  slot.sequence.store(frame.sequence, std::memory_order_relaxed);
+  slot.publication.store(publication, std::memory_order_relaxed);
+  slot.timestamp_ns.store(timestamp_ns, std::memory_order_relaxed);
+  store_pixels(slot, frame.pixels.data(), 0, kShmPixelWords / 2);
+  if (mid_write_hook_ != nullptr) mid_write_hook_();
+  store_pixels(slot, frame.pixels.data(), kShmPixelWords / 2, kShmPixelWords);
+  // Close (release: the fields before the even value), then announce (release: a reader that
+  // acquires `newest` finds this slot complete). A writer that dies before this line leaves
+  // `newest` at the previous, complete slot.
+  slot.seqlock.store(opened + 1, std::memory_order_release);
+  header_->newest.store(publication, std::memory_order_release);
+}
+
+// ---- Reader -------------------------------------------------------------------------------------
+
+Reader ShmFrameReader::open(std::string_view name) {
+  const std::string channel = shm_channel_name(name);
+  if (channel.empty()) return Reader::failure(invalid_name(name));
+  const int fd = ::shm_open(channel.c_str(), O_RDONLY, 0);
+  if (fd < 0) return Reader::failure(problem(channel, errno_text("shm_open", errno)));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const std::string what = errno_text("fstat", errno);
+    ::close(fd);
+    return Reader::failure(problem(channel, what));
+  }
+  const auto bytes = static_cast<std::size_t>(st.st_size);
+  if (bytes < sizeof(ShmHeader)) {
+    ::close(fd);
+    return Reader::failure(problem(channel, too_small(bytes)));
+  }
+  // Read-only: a reader cannot corrupt the channel for the others.
+  const void* mapping = map(fd, bytes, PROT_READ);
+  const int map_error = errno;
+  ::close(fd);  // the mapping keeps the object
+  if (mapping == nullptr) return Reader::failure(problem(channel, errno_text("mmap", map_error)));
+  if (auto wrong = layout_problem(*static_cast<const ShmHeader*>(mapping), bytes)) {
+    ::munmap(const_cast<void*>(mapping), bytes);
+    return Reader::failure(problem(channel, *wrong));
+  }
+  return std::unique_ptr<ShmFrameReader>(new ShmFrameReader(channel, mapping, bytes));
+}
+
+ShmFrameReader::ShmFrameReader(std::string name, const void* mapping, std::size_t bytes) noexcept
+    : name_(std::move(name)),
+      header_(static_cast<const ShmHeader*>(mapping)),
+      slots_(reinterpret_cast<const ShmSlot*>(static_cast<const std::uint8_t*>(mapping) + sizeof(ShmHeader))),
+      mapping_bytes_(bytes),
+      slot_count_(header_->slot_count) {}
+
+ShmFrameReader::~ShmFrameReader() { ::munmap(const_cast<ShmHeader*>(header_), mapping_bytes_); }
+
+base::Status ShmFrameReader::try_read_latest(hal::Image& out) noexcept {
+  for (int attempt = 0; attempt < kReadAttempts; ++attempt) {
+    // Acquire: pairs with the writer's release store, so the slot holds publication `newest` or a
+    // later one, never an older one.
+    const std::uint64_t newest = header_->newest.load(std::memory_order_acquire);
+    if (newest <= last_publication_) return base::Status::empty;
+    const ShmSlot& slot = slots_[(newest - 1) % slot_count_];
+
+    // Acquire: the fields written before this (even) value was stored are visible below.
+    const std::uint32_t before = slot.seqlock.load(std::memory_order_acquire);
+    if ((before & 1U) == 0) {
+      const std::uint32_t crc = slot.crc.load(std::memory_order_relaxed);
+      const std::uint64_t publication = slot.publication.load(std::memory_order_relaxed);
+      const std::int64_t timestamp_ns = slot.timestamp_ns.load(std::memory_order_relaxed);
+      copy_.sequence = slot.sequence.load(std::memory_order_relaxed);
+      load_pixels(slot, copy_.pixels.data(), 0, kShmPixelWords / 2);
+      if (mid_copy_hook_ != nullptr) mid_copy_hook_();
+      load_pixels(slot, copy_.pixels.data(), kShmPixelWords / 2, kShmPixelWords);
+      // Acquire fence: pairs with the writer's release fence after it opened the slot. If any load
+      // above saw a later write, the load below sees that write's odd value or later.
+      std::atomic_thread_fence(std::memory_order_acquire);
+      if (slot.seqlock.load(std::memory_order_relaxed) == before) {
+        // A consistent copy. A wrong CRC here is not a race but a broken writer or memory:
+        // retrying would copy the same bytes.
+        if (crc != shm_frame_crc(copy_.pixels.data(), copy_.sequence, timestamp_ns, publication)) {
+          ++crc_errors_;
+          return base::Status::io_error;
+        }
+        if (publication <= last_publication_) return base::Status::empty;  // cannot happen (see above)
+        copy_.timestamp = hal::TimePoint{hal::Duration{timestamp_ns}};
+        out = copy_;
+        last_publication_ = publication;
+        return base::Status::ok;
+      }
+    }
+    // Torn: the writer lapped this reader (slot_count - 1 publications since `newest` was loaded)
+    // and is rewriting the slot. The newest slot is another one by now: retry at once.
+    ++torn_copies_;
+  }
+  ++torn_reads_;
+  return base::Status::io_error;
+}
+
+}  // namespace erm::drivers
