@@ -92,7 +92,7 @@ EndRule EndRule::first_campaign() noexcept {
 }
 
 Episode::Episode(const TownMap& map, const EpisodeSetup& setup, const VehicleParams& vehicle)
-    : map_(&map), model_(vehicle), lane_(Lane::forward), target_speed_mps_(setup.target_speed_mps),
+    : map_(&map), model_(vehicle), target_speed_mps_(setup.target_speed_mps),
       duration_s_(setup.episode_s), setup_(setup) {
   const RoadLoop& loop = map.road();
   const std::optional<Location> location = map.location(setup.location);

@@ -174,8 +174,8 @@ class Episode {
   ObstacleDistance obstacle_distance() const noexcept;
 
  private:
-  std::optional<HitKind> first_hit(const OrientedBox2& footprint) const noexcept;
-  double obstacle_clearance(const OrientedBox2& footprint) const noexcept;
+  std::optional<HitKind> first_hit(const OrientedBox2& box) const noexcept;
+  double obstacle_clearance(const OrientedBox2& box) const noexcept;
   double lane_lateral_m() const noexcept;
   EndReason end_of_tick(double clearance_m) const noexcept;
 

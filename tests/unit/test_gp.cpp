@@ -986,6 +986,7 @@ TEST_CASE("ML constant mean: adding c to every target moves m by c and the poste
       const double m = gp.constant_mean();
       const std::vector<Point> at = queries(data, 3300 + n);
       std::vector<Gp::Prediction> before;
+      before.reserve(at.size());
       for (const Point& q : at) before.push_back(predicted(gp, q));
 
       DataSet shifted = data;
