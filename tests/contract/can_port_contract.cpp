@@ -191,14 +191,7 @@ std::string error_state_reports(CanPortFixture& fx) {
   return "";
 }
 
-// Out of line so the optimiser cannot elide the allocation of the positive control.
-[[gnu::noinline]] void* opaque(void* p) {
-  asm volatile(""
-               :
-               : "r"(p)
-               : "memory");
-  return p;
-}
+using erm::test::opaque;
 
 std::string traffic_allocates_nothing(CanPortFixture& fx) {
   CanFrame out;

@@ -180,14 +180,7 @@ std::string steered_as_registered(const ResponderUnderTest& r) {
   return "";
 }
 
-// Out of line so the optimiser cannot elide the allocation of the positive control.
-[[gnu::noinline]] void* opaque(void* p) {
-  asm volatile(""
-               :
-               : "r"(p)
-               : "memory");
-  return p;
-}
+using erm::test::opaque;
 
 std::string response_allocates_nothing(const ResponderUnderTest& r) {
   auto responder = made(r, 2);  // start-up: may allocate

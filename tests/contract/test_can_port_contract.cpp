@@ -11,6 +11,7 @@
 #include "drivers/can_loopback/loopback_can_bus.hpp"
 #include "drivers/clock/simulated_clock.hpp"
 #include "tests/contract/can_port_contract.hpp"
+#include "tests/support/alloc_counter.hpp"
 
 using erm::base::Status;
 using erm::contract::CanPortFixture;
@@ -55,14 +56,7 @@ enum class Defect {
   allocates,
 };
 
-// Out of line so the optimiser cannot elide the allocation.
-[[gnu::noinline]] void* opaque(void* p) {
-  asm volatile(""
-               :
-               : "r"(p)
-               : "memory");
-  return p;
-}
+using erm::test::opaque;
 
 class AlteredPort final : public CanPort {
  public:

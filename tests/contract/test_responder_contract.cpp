@@ -14,6 +14,7 @@
 #include "sim/plant/scenario_world.hpp"
 #include "sim/scenario/scenario.hpp"
 #include "tests/contract/responder_contract.hpp"
+#include "tests/support/alloc_counter.hpp"
 
 using erm::bo::ResponderEntry;
 using erm::contract::ResponderUnderTest;
@@ -44,14 +45,7 @@ std::string verdict(const ResponderUnderTest& responder, const std::string& clau
   return "";
 }
 
-// Out of line so the optimiser cannot elide the allocation.
-[[gnu::noinline]] void* opaque(void* p) {
-  asm volatile(""
-               :
-               : "r"(p)
-               : "memory");
-  return p;
-}
+using erm::test::opaque;
 
 // The "none" responder with one defect, each the breach of one clause.
 enum class Defect { out_of_range,

@@ -33,4 +33,14 @@ class AllocationScope {
   std::uint64_t deallocations_at_start_;
 };
 
+// `p`, passed through code the optimiser cannot see into, so that a positive control's
+// new/delete pair is not elided.
+[[gnu::noinline]] inline void* opaque(void* p) {
+  asm volatile(""
+               :
+               : "r"(p)
+               : "memory");
+  return p;
+}
+
 }  // namespace erm::test

@@ -10,16 +10,7 @@
 
 #include "tests/support/alloc_counter.hpp"
 
-namespace {
-// Out of line so the optimiser cannot elide the allocation pair.
-[[gnu::noinline]] void* opaque(void* p) {
-  asm volatile(""
-               :
-               : "r"(p)
-               : "memory");
-  return p;
-}
-}  // namespace
+using erm::test::opaque;
 
 TEST_CASE("operator new and delete are counted, in every form") {
   erm::test::AllocationScope scope;

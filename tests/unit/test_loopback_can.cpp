@@ -40,14 +40,7 @@ bool is_numbered_frame(const CanFrame& f, std::uint32_t n) {
          f.data == expected.data;
 }
 
-// Out of line so the optimiser cannot elide the allocation of the positive control.
-[[gnu::noinline]] void* opaque(void* p) {
-  asm volatile(""
-               :
-               : "r"(p)
-               : "memory");
-  return p;
-}
+using erm::test::opaque;
 
 }  // namespace
 

@@ -115,13 +115,7 @@ bool is_frame(const Image& frame, std::uint32_t n) {
   return frame.sequence == n && frame.timestamp == time_of(n);
 }
 
-[[gnu::noinline]] void* opaque(void* p) {
-  asm volatile(""
-               :
-               : "r"(p)
-               : "memory");
-  return p;
-}
+using erm::test::opaque;
 
 // The images are 12 KiB each: on the heap, made before any allocation scope.
 struct Frames {
