@@ -68,6 +68,12 @@ erm_unit_test(erm_test_ecu_closed_loop SOURCES unit/test_ecu_closed_loop.cpp
 target_compile_definitions(erm_test_ecu_closed_loop PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios"
   ERM_MODEL_PATH="${PROJECT_SOURCE_DIR}/runtime/models/vae.ermq"
   ERM_THRESHOLDS_PATH="${PROJECT_SOURCE_DIR}/runtime/models/vae.thresholds.json")
+erm_unit_test(erm_test_lockstep SOURCES unit/test_lockstep.cpp
+  LIBS erm_ecu erm_ecu_lockstep erm_observation_loader erm_sim_plant erm_experiment erm_can_loopback erm_camera_drivers erm_shm_camera erm_clock_drivers
+  LABELS integration)
+target_compile_definitions(erm_test_lockstep PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios"
+  ERM_MODEL_PATH="${PROJECT_SOURCE_DIR}/runtime/models/vae.ermq"
+  ERM_THRESHOLDS_PATH="${PROJECT_SOURCE_DIR}/runtime/models/vae.thresholds.json")
 
 add_subdirectory(contract)
 add_subdirectory(bench)

@@ -66,6 +66,12 @@ hal::CanFrame empty_frame(std::uint32_t id) noexcept {
 }
 
 // Writes the alive counter and the CRC: the last step of every encoder.
+// Byte 4 of ActuatorCommand and ErmStatus: state in bits 0..1, step in bits 2..6, each clamped
+// into its domain (a state above failsafe is sent as failsafe, the cautious reading).
+std::uint8_t state_and_step(std::uint8_t state, std::uint8_t step) noexcept {
+  return static_cast<std::uint8_t>(std::min(state, kSupervisorFailsafe) | (std::min(step, kMaxResponseStep) << 2));
+}
+
 hal::CanFrame seal(hal::CanFrame frame, std::uint8_t alive_counter) noexcept {
   frame.data[kAliveCounterByte] = static_cast<std::uint8_t>(alive_counter & kCounterMask);
   frame.data[kCrcByte] = message_crc(frame.id, frame);
@@ -88,15 +94,14 @@ DecodeError check_payload(const hal::CanFrame& frame, std::uint32_t id) noexcept
       return (frame.data[0] & 0xFEU) != 0 || any_set(frame, 1, 5) ? DecodeError::reserved_not_zero
                                                                   : DecodeError::none;
     case kActuatorCommandId:
-      return frame.data[4] > kSupervisorFailsafe || frame.data[5] > kMaxResponseStep
-                 ? DecodeError::value_out_of_range
-                 : DecodeError::none;
-    case kVehicleStatusId: return DecodeError::none;  // every bit is a signal
+      if ((frame.data[4] & 0x80U) != 0) return DecodeError::reserved_not_zero;
+      [[fallthrough]];  // byte 4's state and step as ErmStatus's
     case kErmStatusId: {
       const std::uint8_t state = frame.data[4] & 0x03U;
       const std::uint8_t step = static_cast<std::uint8_t>((frame.data[4] >> 2) & 0x1FU);
       return state > kSupervisorFailsafe || step > kMaxResponseStep ? DecodeError::value_out_of_range : DecodeError::none;
     }
+    case kVehicleStatusId: return DecodeError::none;  // every bit is a signal
     default:
       return DecodeError::unknown_message;
   }
@@ -149,8 +154,8 @@ hal::CanFrame encode(const TestTrigger& message, std::uint8_t alive_counter) noe
 hal::CanFrame encode(const ActuatorCommand& message, std::uint8_t alive_counter) noexcept {
   hal::CanFrame frame = empty_frame(kActuatorCommandId);
   put_action(frame, message.action);
-  frame.data[4] = std::min(message.supervisor_state, kSupervisorFailsafe);
-  frame.data[5] = std::min(message.response_step, kMaxResponseStep);
+  frame.data[4] = state_and_step(message.supervisor_state, message.response_step);
+  frame.data[5] = message.frame_echo;
   return seal(frame, alive_counter);
 }
 
@@ -172,9 +177,8 @@ hal::CanFrame encode(const ErmStatus& message, std::uint8_t alive_counter) noexc
                                    : as_u16_bits(kMarginNotAvailable);
   put_u16(frame, 0, error);
   put_u16(frame, 2, margin);
-  const auto state = std::min(message.supervisor_state, kSupervisorFailsafe);
-  const auto step = std::min(message.response_step, kMaxResponseStep);
-  frame.data[4] = static_cast<std::uint8_t>(state | (step << 2) | (message.detector_armed ? 0x80U : 0U));
+  frame.data[4] = static_cast<std::uint8_t>(state_and_step(message.supervisor_state, message.response_step) |
+                                            (message.detector_armed ? 0x80U : 0U));
   frame.data[5] = static_cast<std::uint8_t>((message.faults & kFaultMask) | ((message.deadline_misses & 0x0FU) << 4));
   return seal(frame, alive_counter);
 }
@@ -196,8 +200,9 @@ base::Status decode(const hal::CanFrame& frame, TestTrigger& out, std::uint8_t& 
 base::Status decode(const hal::CanFrame& frame, ActuatorCommand& out, std::uint8_t& alive_counter) noexcept {
   if (check(frame, kActuatorCommandId) != DecodeError::none) return base::Status::invalid_argument;
   out.action = get_action(frame);
-  out.supervisor_state = frame.data[4];
-  out.response_step = frame.data[5];
+  out.supervisor_state = frame.data[4] & 0x03U;
+  out.response_step = static_cast<std::uint8_t>((frame.data[4] >> 2) & 0x1FU);
+  out.frame_echo = frame.data[5];
   alive_counter = frame.data[kAliveCounterByte];
   return base::Status::ok;
 }

@@ -26,7 +26,7 @@ inline constexpr std::uint8_t kMessageLength = 8;
 inline constexpr std::uint8_t kAliveCounterByte = 6;
 inline constexpr std::uint8_t kCrcByte = 7;
 
-// Byte 4 of ActuatorCommand. The values are erm::executive::SupervisorState's (monitoring 0,
+// ActuatorCommand's and ErmStatus's state (bits 32..33). The values are erm::executive::SupervisorState's (monitoring 0,
 // responding 1, failsafe 2, runtime/executive/supervisor_state.hpp); kept equal by hand because
 // the codec must not depend on the executive.
 inline constexpr std::uint8_t kSupervisorMonitoring = 0;
@@ -64,6 +64,10 @@ struct ActuatorCommand {
   hal::Action action = hal::kSafeAction;
   std::uint8_t supervisor_state = kSupervisorFailsafe;
   std::uint8_t response_step = 0;  // i = 1..N while responding, else 0
+  // The camera frame the action was computed from: its sequence number mod 256 (0 before the
+  // first frame). The lockstep handshake: a simulator in lockstep applies only the command that
+  // echoes the frame it published (README, "Two processes"); in real time it dates the command.
+  std::uint8_t frame_echo = 0;
 };
 
 // What erm reports on the bus every tick, after its actuator command.

@@ -110,6 +110,7 @@ void Ecu::send_actuator_command(const executive::TickOutput& out) noexcept {
   command.action = out.action;
   command.supervisor_state = static_cast<std::uint8_t>(out.state);
   command.response_step = static_cast<std::uint8_t>(out.response_step);
+  command.frame_echo = have_frame_ ? static_cast<std::uint8_t>(frame_.sequence & 0xFFU) : 0;
   const base::Status status = bus_.try_send(codec::encode(command, actuator_counter_.next()));
   if (status == base::Status::ok) {
     ++counters_.actuator_sent;

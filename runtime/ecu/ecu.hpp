@@ -58,6 +58,8 @@ class Ecu final : public executive::PeriodicTask {
 
   executive::Supervisor& supervisor() noexcept { return supervisor_; }
   const PortCounters& counters() const noexcept { return counters_; }
+  // The newest camera frame the node holds (its sequence is echoed in ActuatorCommand), or null.
+  const hal::Image* frame() const noexcept { return have_frame_ ? &frame_ : nullptr; }
 
  private:
   void read_camera() noexcept;

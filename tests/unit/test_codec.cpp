@@ -59,7 +59,7 @@ hal::CanFrame sample_frame(std::uint32_t id) {
     case kTestTriggerId: return encode(TestTrigger{true}, 9);
     case kVehicleStatusId: return encode(hal::VehicleStatus{5.55, -0.12, 0.034}, 9);
     case kErmStatusId: return encode(ErmStatus{kSupervisorResponding, 12, 41.25, -3.5, true, kFaultPolicyStale, 5}, 9);
-    default: return encode(ActuatorCommand{{0.3, 0.8}, kSupervisorResponding, 17}, 9);
+    default: return encode(ActuatorCommand{{0.3, 0.8}, kSupervisorResponding, 17, 0xA5}, 9);
   }
 }
 
@@ -190,10 +190,11 @@ TEST_CASE("TestTrigger and ActuatorCommand: bytes where the layout puts them") {
   REQUIRE(trigger.data[7] == reference_message_crc(trigger));
   REQUIRE(encode(TestTrigger{false}, 0).data[0] == 0x00);
 
-  // a1 = 1 -> 0xFFFF, a2 = 0 -> 0x0000, responding, step 30, counter 15.
-  const hal::CanFrame actuator = encode(ActuatorCommand{{1.0, 0.0}, 1, 30}, 15);
+  // a1 = 1 -> 0xFFFF, a2 = 0 -> 0x0000, responding (1) and step 30 (<< 2) in byte 4, frame 0xC3
+  // echoed in byte 5, counter 15.
+  const hal::CanFrame actuator = encode(ActuatorCommand{{1.0, 0.0}, 1, 30, 0xC3}, 15);
   REQUIRE(actuator.id == 0x120);
-  const std::array<std::uint8_t, 7> actuator_bytes{0xFF, 0xFF, 0x00, 0x00, 0x01, 0x1E, 0x0F};
+  const std::array<std::uint8_t, 7> actuator_bytes{0xFF, 0xFF, 0x00, 0x00, 0x79, 0xC3, 0x0F};
   for (std::size_t i = 0; i < 7; ++i) REQUIRE(actuator.data[i] == actuator_bytes[i]);
   REQUIRE(actuator.data[7] == reference_message_crc(actuator));
 
@@ -230,8 +231,10 @@ TEST_CASE("round trips over many actions stay within half a quantisation step of
     ActuatorCommand actuator;
     const auto state = static_cast<std::uint8_t>(i % 3);
     const auto step = static_cast<std::uint8_t>(i % 31);
-    REQUIRE(decode(encode(ActuatorCommand{{a1, a2}, state, step}, sent_counter), actuator, counter) ==
+    const auto echo = static_cast<std::uint8_t>(i * 37);
+    REQUIRE(decode(encode(ActuatorCommand{{a1, a2}, state, step, echo}, sent_counter), actuator, counter) ==
             base::Status::ok);
+    REQUIRE(actuator.frame_echo == echo);
     REQUIRE(std::abs(actuator.action.a1 - want1) <= kHalfStep + kSlack);
     REQUIRE(std::abs(actuator.action.a2 - want2) <= kHalfStep + kSlack);
     REQUIRE(actuator.supervisor_state == state);
@@ -329,22 +332,21 @@ TEST_CASE("decoders refuse non-zero reserved bits and out-of-range values") {
       require_refused_as(kTestTriggerId, f, DecodeError::reserved_not_zero);
     }
   }
-  for (const std::uint8_t state : std::array<std::uint8_t, 4>{3, 4, 0x80, 0xFF}) {
+  // Byte 4: state (bits 0..1) 3, or step (bits 2..6) 31, is out of range; bit 7 is reserved.
+  for (const std::uint8_t byte4 : std::array<std::uint8_t, 4>{3, 31 << 2, (31 << 2) | 3, 0x7F}) {
     hal::CanFrame f = sample_frame(kActuatorCommandId);
-    f.data[4] = state;
+    f.data[4] = byte4;
     reseal(f);
     require_refused_as(kActuatorCommandId, f, DecodeError::value_out_of_range);
   }
-  for (const std::uint8_t step : std::array<std::uint8_t, 3>{31, 32, 0xFF}) {
-    hal::CanFrame f = sample_frame(kActuatorCommandId);
-    f.data[5] = step;
-    reseal(f);
-    require_refused_as(kActuatorCommandId, f, DecodeError::value_out_of_range);
-  }
-  // The edges themselves are fine.
+  hal::CanFrame reserved = sample_frame(kActuatorCommandId);
+  reserved.data[4] |= 0x80;
+  reseal(reserved);
+  require_refused_as(kActuatorCommandId, reserved, DecodeError::reserved_not_zero);
+  // The edges themselves are fine, and byte 5 (the echo) takes any value.
   hal::CanFrame f = sample_frame(kActuatorCommandId);
-  f.data[4] = 2;
-  f.data[5] = 30;
+  f.data[4] = 2 | (30 << 2);
+  f.data[5] = 0xFF;
   reseal(f);
   REQUIRE(check(f, kActuatorCommandId) == DecodeError::none);
 }
@@ -657,8 +659,9 @@ TEST_CASE("erm.dbc: nodes, messages, IDs, DLC and signal formats agree with the 
   const std::map<std::string, std::pair<int, double>> integer_signals{
       // name -> length, max
       {"ManualTrigger", {1, 1}},
-      {"SupervisorState", {8, kSupervisorFailsafe}},
-      {"ResponseStep", {8, kMaxResponseStep}},
+      {"SupervisorState", {2, kSupervisorFailsafe}},
+      {"ResponseStep", {5, kMaxResponseStep}},
+      {"FrameEcho", {8, 255}},
       {"AliveCounter", {4, 15}},
       {"Crc", {8, 255}},
   };
@@ -760,9 +763,10 @@ TEST_CASE("erm.dbc: its signals read back what the encoder wrote") {
                     tolerance);
     const auto state = static_cast<std::uint8_t>(counter % 3);
     const auto step = static_cast<std::uint8_t>(counter * 2);  // 0, 10, 20, 30
-    const hal::CanFrame c = encode(ActuatorCommand{{a[0], a[1]}, state, step}, counter);
+    const auto echo = static_cast<std::uint8_t>(counter * 51);
+    const hal::CanFrame c = encode(ActuatorCommand{{a[0], a[1]}, state, step, echo}, counter);
     require_signals(actuator, c,
-                    {{"A1", a[0]}, {"A2", a[1]}, {"SupervisorState", state}, {"ResponseStep", step}, {"AliveCounter", counter}, {"Crc", c.data[7]}},
+                    {{"A1", a[0]}, {"A2", a[1]}, {"SupervisorState", state}, {"ResponseStep", step}, {"FrameEcho", echo}, {"AliveCounter", counter}, {"Crc", c.data[7]}},
                     tolerance);
     counter = static_cast<std::uint8_t>(counter + 5);
   }
@@ -867,6 +871,7 @@ TEST_CASE("erm.dbc: a frame packed from its signals decodes, and every bit outsi
   insert_raw(frame, find(actuator, "A2"), raw_of(find(actuator, "A2"), 0.75));
   insert_raw(frame, find(actuator, "SupervisorState"), 1);
   insert_raw(frame, find(actuator, "ResponseStep"), 12);
+  insert_raw(frame, find(actuator, "FrameEcho"), 201);
   insert_raw(frame, find(actuator, "AliveCounter"), 6);
   insert_raw(frame, find(actuator, "Crc"), reference_message_crc(frame));
   ActuatorCommand out;
@@ -874,7 +879,7 @@ TEST_CASE("erm.dbc: a frame packed from its signals decodes, and every bit outsi
   REQUIRE(decode(frame, out, counter) == base::Status::ok);
   REQUIRE(std::abs(out.action.a1 - 0.25) <= kHalfStep);
   REQUIRE(std::abs(out.action.a2 - 0.75) <= kHalfStep);
-  REQUIRE((out.supervisor_state == 1 && out.response_step == 12 && counter == 6));
+  REQUIRE((out.supervisor_state == 1 && out.response_step == 12 && out.frame_echo == 201 && counter == 6));
 
   // Every bit no DBC signal describes must be 0: setting one (with a valid CRC) is refused.
   for (const DbcMessage& message : dbc.messages) {
@@ -891,10 +896,11 @@ TEST_CASE("erm.dbc: a frame packed from its signals decodes, and every bit outsi
       REQUIRE(check(f, message.id) != DecodeError::none);
       ++reserved_bits;
     }
-    // Policy: bytes 4-5 + counter nibble; trigger: 7 bits + bytes 1-5 + nibble; actuator and
-    // vehicle status: the nibble.
-    const int want = message.id == kPolicyCommandId ? 20 : message.id == kTestTriggerId ? 51
-                                                                                        : 4;
+    // Policy: bytes 4-5 + counter nibble; trigger: 7 bits + bytes 1-5 + nibble; actuator: byte
+    // 4's bit 7 + nibble; vehicle and erm status: the nibble.
+    const int want = message.id == kPolicyCommandId ? 20 : message.id == kTestTriggerId   ? 51
+                                                       : message.id == kActuatorCommandId ? 5
+                                                                                          : 4;
     REQUIRE(reserved_bits == want);
   }
 }

@@ -89,10 +89,10 @@ struct Rig {
 
   // Publish, tick, apply: the order of erm-ecu's in-process task.
   void tick() noexcept {
-    plant->publish(clock.now());
-    camera.publish(plant->frame());
+    camera.publish(plant->capture(clock.now()));
+    plant->send_messages();
     outputs.push_back(node->tick());
-    (void)plant->advance();
+    (void)plant->advance(clock.now());
     applied.push_back(plant->applied());
     clock.advance(std::chrono::milliseconds(50));
   }

@@ -74,8 +74,8 @@ class InProcessVehicle final : public executive::PeriodicTask {
     summary_.compute_ms.reserve(max_ticks + executive::Supervisor::kTelemetryCapacity);
   }
   void run(const executive::TickTiming&) noexcept override {
-    plant_.publish(clock_.now());
-    camera_.publish(plant_.frame());
+    camera_.publish(plant_.capture(clock_.now()));
+    plant_.send_messages();
     node_.run({});
     executive::TickOutput record;
     while (node_.supervisor().telemetry().try_pop(record)) {
@@ -83,7 +83,7 @@ class InProcessVehicle final : public executive::PeriodicTask {
       summary_.responses += record.response_step == 1 ? 1 : 0;
       if (stream_) stream_->append(record);
     }
-    (void)plant_.advance();
+    (void)plant_.advance(clock_.now());
     if (plant_.done()) loop_.request_stop();
   }
   const TickSummary& summary() const { return summary_; }
