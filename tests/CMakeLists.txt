@@ -78,6 +78,8 @@ target_compile_definitions(erm_test_lockstep PRIVATE ERM_SCENARIO_DIR="${PROJECT
 add_subdirectory(contract)
 add_subdirectory(bench)
 add_subdirectory(cli)
+add_subdirectory(bus)
+add_subdirectory(hil)
 add_subdirectory(fuzz)
 add_subdirectory(cross)
 add_subdirectory(cmake)

@@ -18,6 +18,8 @@ packages=(
   g++-aarch64-linux-gnu  # the ECU's cross compiler (tests/cross: the NEON kernels)
   qemu-user         # runs the aarch64 tests on this x86-64 host
   python3           # the CLI tests read JSON with it; the report scripts assemble tables
+  python3-canmatrix # tests/bus: an outside decoder of our DBC
+  python3-can       # tests/bus: reads candump logs
   clang-format      # the style check (toolchain/check-style.sh, CTest label style)
   clang-tidy        # toolchain/check-style.sh --tidy (not in make test: ~10 s a file)
 )

@@ -1,56 +1,93 @@
 // erm-ecu: the firmware binary. It reads and validates its configuration, loads the int8 VAE,
-// makes the responder, sets up real time (each step reported, none fatal) and configures the
-// firmware node (runtime/ecu) on the vehicle's ports, then runs the 20 Hz loop.
+// makes the responder, sets up real time (each step reported, none fatal), opens the vehicle's
+// ports -- a SocketCAN interface and the shared-memory camera -- and runs the firmware node
+// (runtime/ecu) on them: at 20 Hz on CLOCK_MONOTONIC, or in lockstep with a simulated vehicle
+// in another process (runtime/ecu/lockstep.hpp; erm-sim serve).
 //
 // It links no host or simulator code (CMake checks it: toolchain/cmake/ErmFirmwareCheck.cmake),
-// so its command line is parsed here, by hand. The vehicle's ports (SocketCAN and the shared-
-// memory camera) come with issue 19; until then --check runs the whole start-up on unconnected
-// in-process ports and reports, and `erm-sim ecu` runs this node beside the simulated vehicle.
+// so its command line is parsed here, by hand, and its summary written with printf.
 
+#include <poll.h>
+
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
 #include "drivers/camera/frame_mailbox.hpp"
+#include "drivers/camera/shm_frame_channel.hpp"
+#include "drivers/can_log/candump_log.hpp"
 #include "drivers/can_loopback/loopback_can_bus.hpp"
 #include "drivers/clock/posix_clock.hpp"
+#include "drivers/socketcan/socketcan_port.hpp"
+#include "runtime/codec/messages.hpp"
 #include "runtime/ecu/ecu.hpp"
 #include "runtime/ecu/ecu_config.hpp"
+#include "runtime/ecu/latency_histogram.hpp"
+#include "runtime/ecu/lockstep.hpp"
 #include "runtime/ecu/observation_loader.hpp"
 #include "runtime/ecu/startup.hpp"
+#include "runtime/executive/fixed_rate_loop.hpp"
 
 namespace erm {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: erm-ecu [--config FILE] [--set NAME=VALUE,...] (--check | --print-config)\n"
+    "usage: erm-ecu [--config FILE] [--set NAME=VALUE,...] --can IFACE --camera shm:NAME\n"
+    "               [--lockstep] [--ticks N] [--log FILE] [--json]\n"
+    "       erm-ecu [--config FILE] [--set NAME=VALUE,...] (--check | --print-config)\n"
     "\n"
     "The firmware: the 20 Hz supervisor (camera -> int8 VAE -> e_t -> detector -> responder or\n"
-    "policy -> actuator command). Configuration: a `name = value` file, then --set.\n"
+    "policy -> actuator command) on a SocketCAN interface and the shared-memory camera.\n"
+    "Configuration: a `name = value` file, then --set.\n"
     "\n"
     "  --config FILE        configuration file (name = value lines; runtime/ecu/erm-ecu.conf)\n"
     "  --set NAME=VALUE,... parameters over the file's, comma-separated\n"
     "  --print-config       print the parameter table with the values in effect, and exit\n"
     "  --check              the whole start-up (configuration, model, responder, supervisor) on\n"
     "                       unconnected ports; report and exit\n"
+    "  --can IFACE          the CAN interface (can0; vcan0 beside erm-sim serve)\n"
+    "  --camera shm:NAME    the shared-memory camera channel (erm-sim serve writes it)\n"
+    "  --lockstep           tick when the vehicle's tick is complete, on its time line (the\n"
+    "                       handshake with erm-sim serve --lockstep); ends after 2 s of silence\n"
+    "  --ticks N            stop after N ticks (default: until SIGINT, SIGTERM or SIGHUP)\n"
+    "  --log FILE           every frame the node sends and receives, in candump's log format\n"
+    "  --json               the run's summary as JSON on stdout\n"
     "  --help               this text\n"
     "\n"
-    "The vehicle's ports (SocketCAN, the shared-memory camera) are not in this build yet;\n"
-    "`erm-sim ecu` runs this node beside the simulated vehicle.\n";
+    "Start erm-ecu first, then erm-sim serve once erm-ecu says it is listening: it waits up to\n"
+    "10 s for the camera channel, and in lockstep the vehicle's first tick must reach it.\n";
 
 struct Options {
   const char* config = nullptr;
   const char* set = nullptr;
+  const char* can = nullptr;
+  const char* camera = nullptr;
+  const char* log = nullptr;
+  long long ticks = 0;
   bool print_config = false;
   bool check = false;
+  bool lockstep = false;
+  bool json = false;
 };
 
 // Exit statuses as the host tools': 2 for usage, 1 for everything else.
 constexpr int kUsageError = 2;
 constexpr int kFailure = 1;
+constexpr int kIdleExit_ms = 2000;      // lockstep: the vehicle has gone
+constexpr int kCameraWait_ms = 10'000;  // start-up: the camera channel appears
+constexpr int kPollSlice_ms = 100;
+
+volatile std::sig_atomic_t g_stop = 0;
+executive::FixedRateLoop* g_loop = nullptr;
+extern "C" void on_signal(int) {
+  g_stop = 1;
+  if (g_loop) g_loop->request_stop();
+}
 
 int usage_error(const char* what, const char* value) {
   std::fprintf(stderr, "erm-ecu: %s%s%s (erm-ecu --help)\n", what, value ? " " : "", value ? value : "");
@@ -61,7 +98,8 @@ int usage_error(const char* what, const char* value) {
 int parse(int argc, char** argv, Options& options) {
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
-    const bool takes_value = arg == "--config" || arg == "--set";
+    const bool takes_value = arg == "--config" || arg == "--set" || arg == "--can" || arg == "--camera" ||
+                             arg == "--log" || arg == "--ticks";
     if (takes_value && i + 1 >= argc) return usage_error("missing value after", argv[i]);
     if (arg == "--help" || arg == "-h") {
       std::fputs(kUsage, stdout);
@@ -69,11 +107,113 @@ int parse(int argc, char** argv, Options& options) {
     }
     if (arg == "--config") options.config = argv[++i];
     else if (arg == "--set") options.set = argv[++i];
-    else if (arg == "--print-config") options.print_config = true;
+    else if (arg == "--can") options.can = argv[++i];
+    else if (arg == "--camera") options.camera = argv[++i];
+    else if (arg == "--log") options.log = argv[++i];
+    else if (arg == "--ticks") {
+      char* end = nullptr;
+      options.ticks = std::strtoll(argv[++i], &end, 10);
+      if (end == argv[i] || *end != '\0' || options.ticks < 0) return usage_error("--ticks: not a count:", argv[i]);
+    } else if (arg == "--print-config") options.print_config = true;
     else if (arg == "--check") options.check = true;
+    else if (arg == "--lockstep") options.lockstep = true;
+    else if (arg == "--json") options.json = true;
     else return usage_error("unknown option", argv[i]);
   }
   return 0;
+}
+
+// The camera channel, waited for at start-up (the camera may come up after the ECU).
+base::Expected<std::unique_ptr<drivers::ShmFrameReader>> open_camera(std::string_view name) {
+  for (int waited = 0;; waited += kPollSlice_ms) {
+    auto reader = drivers::ShmFrameReader::open(name);
+    if (reader.ok() || waited >= kCameraWait_ms || g_stop) return reader;
+    ::poll(nullptr, 0, kPollSlice_ms);
+  }
+}
+
+// The real-time task: the node's tick, then the capture-to-bus latency of the frame it used
+// (its capture time to the return of the send, on the same CLOCK_MONOTONIC).
+class RealTimeTask final : public executive::PeriodicTask {
+ public:
+  RealTimeTask(ecu::Ecu& node, const hal::Clock& clock, ecu::LatencyHistogram& latency) noexcept
+      : node_(node), clock_(clock), latency_(latency) {}
+  void run(const executive::TickTiming& timing) noexcept override {
+    node_.run(timing);
+    if (const hal::Image* frame = node_.frame()) latency_.add(clock_.now() - frame->timestamp);
+  }
+
+ private:
+  ecu::Ecu& node_;
+  const hal::Clock& clock_;
+  ecu::LatencyHistogram& latency_;
+};
+
+// Lockstep: tick whenever the vehicle's tick is complete; wait on the socket in between.
+std::uint64_t run_lockstep(ecu::LockstepPorts& ports, ecu::Ecu& node, int socket, long long max_ticks) {
+  std::uint64_t ticks = 0;
+  int idle_ms = 0;
+  while (!g_stop && (max_ticks == 0 || ticks < static_cast<std::uint64_t>(max_ticks))) {
+    if (ports.poll() == ecu::LockstepPoll::ready) {
+      (void)node.tick();
+      ++ticks;
+      idle_ms = 0;
+      continue;
+    }
+    pollfd fd{socket, POLLIN, 0};
+    if (::poll(&fd, 1, kPollSlice_ms) == 0 && (idle_ms += kPollSlice_ms) >= kIdleExit_ms) break;
+  }
+  return ticks;
+}
+
+double ms(hal::Duration d) { return hal::to_milliseconds(d); }
+
+void print_summary(const Options& options, std::uint64_t ticks, const ecu::Ecu& node, const executive::LoopStats* loop,
+                   const ecu::LatencyHistogram& latency, const ecu::LockstepPorts* lockstep,
+                   const drivers::SocketCanPort& can, const drivers::CandumpLog* log) {
+  const ecu::PortCounters& c = node.counters();
+  const hal::CanErrorState bus = can.error_state();
+  const char* bus_state = bus.bus_state == hal::CanBusState::bus_off         ? "bus_off"
+                          : bus.bus_state == hal::CanBusState::error_passive ? "error_passive"
+                                                                             : "error_active";
+  const unsigned long long overruns = loop ? loop->overruns : 0;
+  if (!options.json) {
+    std::printf("erm-ecu: %s on %s and %s: %llu ticks; policy commands accepted %llu, frames refused %llu; actuator commands sent %llu, failed %llu\n",
+                options.lockstep ? "lockstep" : "real time", options.can, options.camera, static_cast<unsigned long long>(ticks),
+                static_cast<unsigned long long>(c.policy_accepted), static_cast<unsigned long long>(c.rejected_format + c.rejected_counter),
+                static_cast<unsigned long long>(c.actuator_sent), static_cast<unsigned long long>(c.actuator_send_failed));
+    if (!options.lockstep)
+      std::printf("  capture to bus: median %.3f ms, p99 %.3f ms, max %.3f ms over %llu ticks; deadline misses %llu\n",
+                  ms(latency.quantile(0.5)), ms(latency.quantile(0.99)), ms(latency.max()),
+                  static_cast<unsigned long long>(latency.count()), overruns);
+    return;
+  }
+  std::printf("{\"mode\": \"%s\", \"can\": \"%s\", \"camera\": \"%s\", \"ticks\": %llu,\n", options.lockstep ? "lockstep" : "realtime",
+              options.can, options.camera, static_cast<unsigned long long>(ticks));
+  std::printf(" \"frames_received\": %llu, \"camera_faults\": %llu, \"policy_accepted\": %llu, \"status_accepted\": %llu, \"trigger_accepted\": %llu,\n",
+              static_cast<unsigned long long>(c.frames_received), static_cast<unsigned long long>(c.camera_faults),
+              static_cast<unsigned long long>(c.policy_accepted), static_cast<unsigned long long>(c.status_accepted),
+              static_cast<unsigned long long>(c.trigger_accepted));
+  std::printf(" \"rejected_format\": %llu, \"rejected_counter\": %llu, \"counter_gaps\": %llu, \"foreign_frames\": %llu, \"bus_faults\": %llu,\n",
+              static_cast<unsigned long long>(c.rejected_format), static_cast<unsigned long long>(c.rejected_counter),
+              static_cast<unsigned long long>(c.counter_gaps), static_cast<unsigned long long>(c.foreign_frames),
+              static_cast<unsigned long long>(c.bus_faults));
+  std::printf(" \"actuator_sent\": %llu, \"actuator_send_failed\": %llu, \"status_sent\": %llu, \"status_send_failed\": %llu,\n",
+              static_cast<unsigned long long>(c.actuator_sent), static_cast<unsigned long long>(c.actuator_send_failed),
+              static_cast<unsigned long long>(c.status_sent), static_cast<unsigned long long>(c.status_send_failed));
+  std::printf(" \"bus_state\": \"%s\", \"tx_errors\": %u, \"rx_overruns\": %u, \"deadline_misses\": %llu,\n", bus_state, bus.tx_errors,
+              bus.rx_overruns, overruns);
+  std::printf(" \"latency_ms\": {\"samples\": %llu, \"median\": %.4f, \"p99\": %.4f, \"max\": %.4f},\n",
+              static_cast<unsigned long long>(latency.count()), ms(latency.quantile(0.5)), ms(latency.quantile(0.99)), ms(latency.max()));
+  std::printf(" \"lockstep_frames_missing\": %llu, \"lockstep_frames_dropped\": %llu, \"log_lines\": %llu, \"log_dropped\": %llu}\n",
+              static_cast<unsigned long long>(lockstep ? lockstep->counters().frames_missing : 0),
+              static_cast<unsigned long long>(lockstep ? lockstep->counters().frames_dropped : 0),
+              static_cast<unsigned long long>(log ? log->recorded() : 0), static_cast<unsigned long long>(log ? log->dropped() : 0));
+}
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "erm-ecu: %s\n", message.c_str());
+  return kFailure;
 }
 
 int run(const Options& options) {
@@ -85,28 +225,71 @@ int run(const Options& options) {
     return 0;
   }
   ecu::validate(config);
-  if (!options.check) {
-    std::fputs("erm-ecu: no vehicle ports in this build yet (SocketCAN: issue 19); --check runs the start-up, "
-               "erm-sim ecu runs the node beside the simulated vehicle\n",
-               stderr);
-    return kUsageError;
-  }
+  if (!options.check && (!options.can || !options.camera))
+    return usage_error("--can IFACE and --camera shm:NAME name the vehicle's ports", "(or --check)");
+  if (options.camera && std::strncmp(options.camera, "shm:", 4) != 0)
+    return usage_error("--camera: expected shm:NAME, got", options.camera);
 
   // Start-up: everything allocated here, nothing per tick.
   auto model = ecu::load_int8_observation_model(config.model_path);
-  if (!model.ok()) return std::fprintf(stderr, "erm-ecu: %s\n", model.error().c_str()), kFailure;
+  if (!model.ok()) return fail(model.error());
   auto responder = ecu::make_configured_responder(config);
-  if (!responder.ok()) return std::fprintf(stderr, "erm-ecu: %s\n", responder.error().c_str()), kFailure;
-  ecu::apply_rt_setup(config, "erm-ecu");
+  if (!responder.ok()) return fail(responder.error());
   drivers::PosixClock clock;
-  drivers::LoopbackCanBus bus(clock);
-  auto camera = std::make_unique<drivers::FrameMailbox>();
-  auto node = std::make_unique<ecu::Ecu>(*model.value(), *responder.value(), *camera, bus.node_a(), clock, &clock);
-  if (node->configure(config.supervisor) != base::Status::ok)
-    return std::fputs("erm-ecu: supervisor: configuration refused\n", stderr), kFailure;
-  std::printf("erm-ecu: start-up complete: model %s (int8), responder %s, ULe %g, period %lld ms\n",
-              config.model_path.c_str(), config.responder.c_str(), config.supervisor.detector.ule,
-              static_cast<long long>(config.period_ms));
+  if (options.check) {
+    drivers::LoopbackCanBus bus(clock);
+    auto camera = std::make_unique<drivers::FrameMailbox>();
+    auto node = std::make_unique<ecu::Ecu>(*model.value(), *responder.value(), *camera, bus.node_a(), clock, &clock);
+    if (node->configure(config.supervisor) != base::Status::ok) return fail("supervisor: configuration refused");
+    std::printf("erm-ecu: start-up complete: model %s (int8), responder %s, ULe %g, period %lld ms\n",
+                config.model_path.c_str(), config.responder.c_str(), config.supervisor.detector.ule,
+                static_cast<long long>(config.period_ms));
+    return 0;
+  }
+
+  for (const int signal : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal, on_signal);
+  drivers::SocketCanConfig can_config;
+  can_config.interface = options.can;
+  can_config.receive_ids = {codec::kPolicyCommandId, codec::kTestTriggerId, codec::kVehicleStatusId};
+  auto can = drivers::SocketCanPort::open(can_config);
+  if (!can.ok()) return fail(can.error());
+  // From here on no frame is missed: a simulator in lockstep may start (the line says when).
+  std::fprintf(stderr, "erm-ecu: listening on %s, waiting for the camera %s\n", options.can, options.camera);
+  auto camera = open_camera(options.camera + 4);
+  if (!camera.ok()) return fail(camera.error());
+  std::unique_ptr<drivers::CandumpLog> log;
+  if (options.log) {
+    auto opened = drivers::CandumpLog::open(options.log, options.can);
+    if (!opened.ok()) return fail(opened.error());
+    log = std::move(opened).take();
+  }
+  ecu::apply_rt_setup(config, "erm-ecu");
+
+  // The node's ports: in lockstep the handshake's, else the real ones; logged if asked.
+  std::unique_ptr<ecu::LockstepPorts> lockstep;
+  if (options.lockstep) lockstep = std::make_unique<ecu::LockstepPorts>(*can.value(), *camera.value());
+  hal::CanPort& bus = lockstep ? lockstep->bus() : *can.value();
+  hal::CameraSource& frames = lockstep ? lockstep->camera() : *camera.value();
+  const hal::Clock& node_clock = lockstep ? lockstep->clock() : clock;
+  std::optional<drivers::LoggedCanPort> logged;
+  if (log) logged.emplace(bus, node_clock, *log);
+  auto node = std::make_unique<ecu::Ecu>(*model.value(), *responder.value(), frames, logged ? *logged : bus, node_clock, &clock);
+  if (node->configure(config.supervisor) != base::Status::ok) return fail("supervisor: configuration refused");
+  auto latency = std::make_unique<ecu::LatencyHistogram>();
+
+  std::uint64_t ticks = 0;
+  std::optional<executive::FixedRateLoop> loop;
+  if (lockstep) {
+    ticks = run_lockstep(*lockstep, *node, can.value()->native_handle(), options.ticks);
+  } else {
+    loop.emplace(clock, std::chrono::milliseconds(config.period_ms));
+    RealTimeTask task(*node, clock, *latency);
+    g_loop = &*loop;
+    loop->start();
+    ticks = loop->run(task, static_cast<std::uint64_t>(options.ticks));
+    g_loop = nullptr;
+  }
+  print_summary(options, ticks, *node, loop ? &loop->stats() : nullptr, *latency, lockstep.get(), *can.value(), log.get());
   return 0;
 }
 

@@ -30,8 +30,17 @@ check "float model: one line naming the file and the int8 VAE" one_line_naming "
 err=$("$bin" --set detector.ule=30,model.path="$work/none.ermq" --check 2>&1 >/dev/null); status=$?
 check "missing model: one line naming it" one_line_naming "$err" none.ermq "cannot open"
 err=$("$bin" --set detector.ule=30 2>&1 >/dev/null); status=$?
-check "no ports yet: exit 2" test "$status" -eq 2
-check "no ports yet: says where the closed loop runs" one_line_naming "$err" "erm-sim ecu"
+check "no ports: exit 2" test "$status" -eq 2
+check "no ports: one line naming --can and --camera" one_line_naming "$err" --can --camera
+err=$("$bin" --set detector.ule=30 --can vcan0 --camera erm-camera 2>&1 >/dev/null); status=$?
+check "camera without shm: exit 2, one line" bash -c "[ $status -eq 2 ] && [ \"$(wc -l <<<"$err")\" -eq 1 ]"
+check "camera without shm: names the value" one_line_naming "$err" "shm:NAME" erm-camera
+err=$("$bin" --set detector.ule=30 --ticks x 2>&1 >/dev/null); status=$?
+check "--ticks x: exit 2, one line naming it" bash -c "[ $status -eq 2 ] && grep -qF -- '--ticks' <<<'$err'"
+# On a kernel without CAN (these machines) or with no such interface: one line naming it.
+err=$(timeout 20 "$bin" --set detector.ule=30 --can ermnone0 --camera shm:erm-test-none 2>&1 >/dev/null); status=$?
+check "no such CAN interface: exit 1" test "$status" -eq 1
+check "no such CAN interface: one line naming it" one_line_naming "$err" "socketcan 'ermnone0'"
 
 err=$("$bin" --bogus 2>&1 >/dev/null); status=$?
 check "unknown option: exit 2" test "$status" -eq 2

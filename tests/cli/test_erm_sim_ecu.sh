@@ -178,4 +178,19 @@ check "a long value is cut with an ellipsis" one_line_naming "$err" response.res
 err=$("$bin" --set "response.responder=$(printf 'a\nb')" 2>&1 >/dev/null)
 check "a newline in a value keeps the error one line" one_line_naming "$err" response.responder 'a\nb'
 
+# erm-sim serve, the vehicle as its own process: its start-up errors (the runs need a vcan:
+# tests/hil/two_process.sh).
+serve="$1/erm-sim"
+check "serve: help names --can and --camera" bash -c "\"$serve\" serve --help | grep -q -- '--camera shm:NAME'"
+err=$("$serve" serve 2>&1 >/dev/null); status=$?
+check "serve without --can: exit 2, one line" bash -c "[ $status -eq 2 ] && [ $(wc -l <<<"$err") -eq 1 ]"
+err=$("$serve" serve --can vcan0 --camera /dev/shm/x 2>&1 >/dev/null); status=$?
+check "serve --camera without shm: exit 2, names the value" bash -c "[ $status -eq 2 ] && grep -qF /dev/shm/x <<<'$err'"
+err=$("$serve" serve --can vcan0 --speed 25 2>&1 >/dev/null); status=$?
+check "serve --speed 25: exit 2" test "$status" -eq 2
+err=$("$serve" serve --can ermnone0 --camera shm:erm-test-serve 2>&1 >/dev/null); status=$?
+check "serve on no such CAN interface: exit 1, one line naming it" \
+  bash -c "[ $status -eq 1 ] && [ $(wc -l <<<"$err") -eq 1 ] && grep -qF \"socketcan 'ermnone0'\" <<<\"$err\""
+check "serve left no camera channel behind" test ! -e /dev/shm/erm-test-serve
+
 finish

@@ -11,5 +11,6 @@ int plot_command(int argc, const char* const* argv);           // one run drawn 
 int error_profile_command(int argc, const char* const* argv);  // the VAE's e_t along the nine approaches
 int experiment_command(int argc, const char* const* argv);     // the paper's campaign, Table 1
 int ecu_command(int argc, const char* const* argv);            // the firmware node and the vehicle in one process
+int serve_command(int argc, const char* const* argv);          // the vehicle as its own process, on CAN and shared memory
 
 }  // namespace erm::sim_tool

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "drivers/camera/frame_mailbox.hpp"
+#include "drivers/can_log/candump_log.hpp"
 #include "drivers/can_loopback/loopback_can_bus.hpp"
 #include "drivers/clock/posix_clock.hpp"
 #include "drivers/clock/simulated_clock.hpp"
@@ -37,6 +38,7 @@
 #include "sim/plant/vehicle_plant.hpp"
 #include "sim/scenario/paper_test.hpp"
 #include "sim/tools/erm_sim/commands.hpp"
+#include "sim/tools/erm_sim/scenario_run.hpp"
 #include "sim/vehicle/vehicle_params.hpp"
 
 namespace erm::sim_tool {
@@ -45,11 +47,6 @@ namespace {
 executive::FixedRateLoop* g_loop = nullptr;
 extern "C" void on_signal(int) {
   if (g_loop) g_loop->request_stop();
-}
-
-std::string scenario_path(const std::string& text) {
-  const bool number = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
-  return number ? "sim/scenarios/scenario_" + text + ".json" : text;
 }
 
 bool ends_with(const std::string& s, const std::string& tail) {
@@ -139,6 +136,7 @@ int ecu_command(int argc, const char* const* argv) {
       .flag("realtime", "release ticks on CLOCK_MONOTONIC every loop.period_ms (else lockstep)")
       .option("telemetry", "OUT", "every tick's record: .csv or .json, streamed into OUT.partial while running")
       .option("transitions", "OUT", "the supervisor's transitions: .csv or .json")
+      .option("log", "FILE", "the node's frames (sent and received) in candump's log format, interface 'loopback'")
       .flag("json", "print the run's summary as JSON");
   if (!args.parse(argc, argv, 2)) return 0;
 
@@ -178,9 +176,14 @@ int ecu_command(int argc, const char* const* argv) {
   drivers::PosixClock posix_clock;
   hal::Clock& clock = args.given("realtime") ? static_cast<hal::Clock&>(posix_clock) : lockstep_clock;
   drivers::LoopbackCanBus bus(clock);
+  std::unique_ptr<drivers::CandumpLog> log;
+  if (args.given("log")) log = cli::value_or_throw(drivers::CandumpLog::open(args.get("log"), "loopback"));
+  std::optional<drivers::LoggedCanPort> logged;
+  if (log) logged.emplace(bus.node_a(), clock, *log);
   auto camera = std::make_unique<drivers::FrameMailbox>();
   auto plant = std::make_unique<sim::VehiclePlant>(*world, bus.node_b(), manual ? scenario.manual_trigger_distance_m : -1.0);
-  auto node = std::make_unique<ecu::Ecu>(*model, *responder, *camera, bus.node_a(), clock, &posix_clock);
+  auto node = std::make_unique<ecu::Ecu>(*model, *responder, *camera, logged ? static_cast<hal::CanPort&>(*logged) : bus.node_a(),
+                                         clock, &posix_clock);
   if (node->configure(config.supervisor) != base::Status::ok) throw cli::InputError("supervisor: configuration refused");
 
   executive::FixedRateLoop loop(clock, std::chrono::milliseconds(config.period_ms));

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
       {"error-profile", erm::sim_tool::error_profile_command, "the VAE's e_t along every approach, with and without the obstacle"},
       {"experiment", erm::sim_tool::experiment_command, "the paper's campaign for one test speed: Table 1"},
       {"ecu", erm::sim_tool::ecu_command, "erm-ecu's firmware node and the simulated vehicle of one scenario, in one process"},
+      {"serve", erm::sim_tool::serve_command, "the simulated vehicle of one scenario as its own process, for erm-ecu on CAN"},
       {"dataset", erm::sim_tool::dataset_command, "nominal driving frames for VAE training -> dataset file"},
   };
   return erm::cli::run_subcommands("erm-sim", "The vehicle simulator's host tool.", kCommands, argc, argv);

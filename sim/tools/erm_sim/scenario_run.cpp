@@ -1,5 +1,7 @@
 #include "sim/tools/erm_sim/scenario_run.hpp"
 
+#include <algorithm>
+
 #include "hal/base/split_mix.hpp"
 #include "runtime/host/cli/message_text.hpp"
 #include "sim/episode/episode.hpp"
@@ -48,6 +50,34 @@ ScenarioRun run_from_options(const cli::Args& args) {
           : sim::Controller(RandomAtTrigger{run.scenario.manual_trigger_distance_m, base::SplitMix64(run.seed), 0});
   run.result = sim::run_scenario(sim::nominal_town(), run.scenario, run.draw, controller);
   return run;
+}
+
+std::string scenario_path(const std::string& text) {
+  const bool number = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+  return number ? "sim/scenarios/scenario_" + text + ".json" : text;
+}
+
+void write_outcome_fields(cli::JsonWriter& json, const sim::Scenario& s, const std::string& responder, std::uint64_t seed,
+                          const sim::Outcome& o) {
+  json.field("scenario", s.id).field("name", s.name).field("responder", responder);
+  json.field("seed", seed).field("success", o.success()).field("end", sim::to_string(o.end));
+  json.field("ticks", static_cast<std::uint64_t>(o.ticks));
+  json.key("collision");
+  if (o.collision) {
+    json.begin_object().field("with", sim::to_string(o.collision->with)).field("time_s", o.collision->time_s);
+    json.field("speed_kmh", o.collision->speed_mps * 3.6).end_object();
+  } else {
+    json.null();
+  }
+  json.key("at_trigger");
+  if (o.at_trigger) {
+    json.begin_object().field("centre_m", o.at_trigger->centre_m).field("bumper_gap_m", o.at_trigger->bumper_gap_m);
+    json.end_object();
+  } else {
+    json.null();
+  }
+  json.field("min_clearance_m", o.min_clearance_m);
+  json.field("kerb_strike", o.first_kerb_strike_tick.has_value());
 }
 
 }  // namespace erm::sim_tool

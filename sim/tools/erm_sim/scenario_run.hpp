@@ -8,6 +8,7 @@
 #include <string>
 
 #include "runtime/host/cli/args.hpp"
+#include "runtime/host/cli/json_writer.hpp"
 #include "sim/episode/run.hpp"
 #include "sim/scenario/scenario.hpp"
 
@@ -25,5 +26,13 @@ struct ScenarioRun {
 
 // Validates the options (cli::UsageError naming the option), loads the file, runs it.
 ScenarioRun run_from_options(const cli::Args& args);
+
+// --scenario's value: a number N is sim/scenarios/scenario_N.json, anything else a file.
+std::string scenario_path(const std::string& text);
+
+// A run's outcome as erm-sim scenario --json reports it (scenario, name, responder, seed,
+// success, end, ticks, collision, at_trigger, min_clearance_m, kerb_strike), into the open object.
+void write_outcome_fields(cli::JsonWriter& json, const sim::Scenario& s, const std::string& responder, std::uint64_t seed,
+                          const sim::Outcome& o);
 
 }  // namespace erm::sim_tool
