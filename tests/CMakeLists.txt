@@ -61,6 +61,7 @@ erm_unit_test(erm_test_codec SOURCES unit/test_codec.cpp LIBS erm_codec)
 target_compile_definitions(erm_test_codec PRIVATE ERM_DBC_PATH="${PROJECT_SOURCE_DIR}/runtime/codec/erm.dbc")
 erm_unit_test(erm_test_drivers SOURCES unit/test_loopback_can.cpp unit/test_frame_mailbox.cpp LIBS erm_can_loopback erm_camera_drivers erm_clock_drivers)
 erm_unit_test(erm_test_shm_camera SOURCES unit/test_shm_frame_channel.cpp LIBS erm_shm_camera)
+erm_unit_test(erm_test_candump_log SOURCES unit/test_candump_log.cpp LIBS erm_can_log erm_can_loopback erm_clock_drivers)
 erm_unit_test(erm_test_socketcan_frames SOURCES unit/test_socketcan_frames.cpp LIBS erm_socketcan LABELS socketcan)
 erm_unit_test(erm_test_ecu_closed_loop SOURCES unit/test_ecu_closed_loop.cpp
   LIBS erm_ecu erm_observation_loader erm_sim_plant erm_experiment erm_can_loopback erm_camera_drivers erm_clock_drivers

@@ -11,31 +11,54 @@ namespace {
 
 constexpr auto kWritePeriod = std::chrono::milliseconds(10);
 
-void append_hex(std::string& out, std::uint64_t value, int digits) {
-  static constexpr char kHex[] = "0123456789ABCDEF";
-  for (int i = digits - 1; i >= 0; --i) out += kHex[(value >> (4 * i)) & 0xFU];
-}
+// Appends to a fixed line; never past its end (the last byte stays for the NUL).
+struct LineWriter {
+  char* out;
+  std::size_t capacity;
+  std::size_t length = 0;
+  void put(char c) noexcept {
+    if (length + 1 < capacity) out[length++] = c;
+  }
+  void hex(std::uint64_t value, int digits) noexcept {
+    static constexpr char kHex[] = "0123456789ABCDEF";
+    for (int i = digits - 1; i >= 0; --i) put(kHex[(value >> (4 * i)) & 0xFU]);
+  }
+  void decimal(long long value, int digits) noexcept {  // zero-padded to `digits`
+    char reversed[20];
+    int n = 0;
+    do {
+      reversed[n++] = static_cast<char>('0' + value % 10);
+      value /= 10;
+    } while (value > 0 && n < 20);
+    for (int i = n; i < digits; ++i) put('0');
+    while (n > 0) put(reversed[--n]);
+  }
+};
 
 }  // namespace
 
-std::string candump_line(hal::TimePoint time, std::string_view interface, const hal::CanFrame& frame) {
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(time.time_since_epoch()).count();
-  const long long seconds = ns >= 0 ? ns / 1'000'000'000 : 0;
-  const long long micros = ns >= 0 ? (ns % 1'000'000'000) / 1000 : 0;
-  char stamp[48];
-  std::snprintf(stamp, sizeof stamp, "(%010lld.%06lld) ", seconds, micros);
-  std::string line = stamp;
-  line.append(interface);
-  line += ' ';
-  append_hex(line, frame.id, frame.extended_id ? 8 : 3);
-  line += '#';
+std::size_t format_candump_line(char (&out)[kCandumpLineMax], hal::TimePoint time, std::string_view interface,
+                                const hal::CanFrame& frame) noexcept {
+  const auto ns = std::max<long long>(0, std::chrono::duration_cast<std::chrono::nanoseconds>(time.time_since_epoch()).count());
+  LineWriter line{out, kCandumpLineMax};
+  line.put('(');
+  line.decimal(ns / 1'000'000'000, 10);
+  line.put('.');
+  line.decimal((ns % 1'000'000'000) / 1000, 6);
+  line.put(')');
+  line.put(' ');
+  for (const char c : interface.substr(0, 15)) line.put(c);
+  line.put(' ');
+  line.hex(frame.id, frame.extended_id ? 8 : 3);
+  line.put('#');
   if (frame.fd) {
-    line += '#';
-    append_hex(line, frame.bit_rate_switch ? 1U : 0U, 1);
+    line.put('#');
+    line.hex(frame.bit_rate_switch ? 1U : 0U, 1);
   }
   const std::size_t length = std::min<std::size_t>(frame.length, hal::kMaxFdLength);
-  for (std::size_t i = 0; i < length; ++i) append_hex(line, frame.data[i], 2);
-  return line;
+  for (std::size_t i = 0; i < length; ++i) line.hex(frame.data[i], 2);
+  out[line.length] = '\0';
+  return line.length;
 }
 
 base::Expected<std::unique_ptr<CandumpLog>> CandumpLog::open(const std::string& path, std::string interface) {
@@ -70,9 +93,10 @@ std::uint64_t CandumpLog::drain() {
   const std::uint64_t head = head_.load(std::memory_order_acquire);
   for (; tail != head; ++tail) {
     const Entry& entry = queue_[tail % queue_.size()];
-    const std::string line = candump_line(entry.time, interface_, entry.frame);
-    std::fputs(line.c_str(), file_);
-    std::fputc('\n', file_);
+    char line[kCandumpLineMax];
+    const std::size_t length = format_candump_line(line, entry.time, interface_, entry.frame);
+    line[length] = '\n';  // over the NUL: the line is written by length
+    std::fwrite(line, 1, length + 1, file_);
     tail_.store(tail + 1, std::memory_order_release);
   }
   std::fflush(file_);

@@ -27,9 +27,14 @@
 
 namespace erm::drivers {
 
-// One candump log line for `frame` at `time` (no newline). Lines for frames that are not
-// hal::is_valid are still written, as their fields say.
-std::string candump_line(hal::TimePoint time, std::string_view interface, const hal::CanFrame& frame);
+// The longest line: "(sssssssssss.uuuuuu) " + an interface name (15) + " 12345678##1" + 64 bytes in hex.
+inline constexpr std::size_t kCandumpLineMax = 24 + 15 + 12 + 2 * hal::kMaxFdLength + 1;
+
+// One candump log line for `frame` at `time` into `out` (NUL-terminated, no newline; a longer
+// interface name is cut); returns its length. No allocation. Frames that are not hal::is_valid
+// are written as their fields say.
+std::size_t format_candump_line(char (&out)[kCandumpLineMax], hal::TimePoint time, std::string_view interface,
+                                const hal::CanFrame& frame) noexcept;
 
 class CandumpLog {
  public:
