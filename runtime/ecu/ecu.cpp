@@ -31,6 +31,7 @@ executive::TickOutput Ecu::tick(std::uint64_t deadline_misses) noexcept {
   in.manual_trigger = manual_trigger_;
   in.vehicle = vehicle_;
   in.vehicle_timestamp = vehicle_received_;
+  in.bus_off = bus_.error_state().bus_state == hal::CanBusState::bus_off;
   const executive::TickOutput out = supervisor_.tick(in);
   send_actuator_command(out);
   send_status(out, deadline_misses);

@@ -107,6 +107,9 @@ Supervisor::Assessment Supervisor::assess(const TickInputs& in) noexcept {
   if (!std::isfinite(in.policy_action.a1) || !std::isfinite(in.policy_action.a2)) {
     a.add_fault(TickFlag::policy_not_finite, TransitionReason::policy_not_finite);
   }
+  // Bus-off: the actuators hear nothing from us and fall back to their own safe state; the
+  // supervisor agrees with them rather than act as if its commands arrived.
+  if (in.bus_off) a.add_fault(TickFlag::bus_off, TransitionReason::bus_off);
   // The vehicle's speed matters only to the arming rule; without that rule it is not required.
   if (config_.arming.require_steady) {
     const double v = in.vehicle.speed_mps;

@@ -24,6 +24,7 @@ const char* to_string(TransitionReason reason) noexcept {
     case TransitionReason::responder_fault: return "responder_fault";
     case TransitionReason::inputs_recovered: return "inputs_recovered";
     case TransitionReason::vehicle_stale: return "vehicle_stale";
+    case TransitionReason::bus_off: return "bus_off";
   }
   return "unknown";
 }

@@ -27,6 +27,7 @@ enum class TransitionReason : std::uint8_t {
   vehicle_stale,           // -> failsafe: the arming rule needs the speed, and no vehicle status
                            //    came within vehicle_timeout_ms (or dated after now), or its
                            //    speed is NaN, infinite or negative
+  bus_off,                 // -> failsafe: the CAN port is bus-off (our commands reach no one)
 };
 
 struct Transition {

@@ -15,6 +15,7 @@ const char* to_string(TickFlag flag) noexcept {
     case TickFlag::detector_fired: return "detector_fired";
     case TickFlag::vehicle_stale: return "vehicle_stale";
     case TickFlag::detector_armed: return "detector_armed";
+    case TickFlag::bus_off: return "bus_off";
   }
   return "unknown";
 }

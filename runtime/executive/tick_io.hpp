@@ -25,6 +25,7 @@ struct TickInputs {
   bool manual_trigger = false;         // a response starts on its rising edge (the 30 km/h tests)
   hal::VehicleStatus vehicle{};        // the vehicle's newest report of its motion
   hal::TimePoint vehicle_timestamp{};  // when it was received
+  bool bus_off = false;                // the CAN controller is bus-off: nothing we send arrives
 };
 
 // Per-tick facts, one bit each, for telemetry and for tests that ask "why".
@@ -40,8 +41,9 @@ enum class TickFlag : std::uint16_t {
   detector_fired = 1u << 8,   // the detector predicts an emergency (acted on only when armed)
   vehicle_stale = 1u << 9,    // no vehicle status within vehicle_timeout_ms, or an implausible one
   detector_armed = 1u << 10,  // the window held steady driving (detector_arming.hpp)
+  bus_off = 1u << 11,         // the CAN port reported bus-off
 };
-inline constexpr std::size_t kTickFlagCount = 11;
+inline constexpr std::size_t kTickFlagCount = 12;
 
 constexpr std::uint16_t bit(TickFlag flag) noexcept { return static_cast<std::uint16_t>(flag); }
 constexpr bool has(std::uint16_t flags, TickFlag flag) noexcept { return (flags & bit(flag)) != 0; }

@@ -202,6 +202,40 @@ TEST_CASE("ecu over CAN: a silent policy ECU sends the vehicle into the failsafe
   CHECK_FALSE(rig.outcome().collision);
 }
 
+TEST_CASE("ecu over CAN: bus-off is a fault at once; the actuators' own rule brakes; both recover with the bus", "[ecu][integration]") {
+  using executive::SupervisorState;
+  Rig rig(scenario(4), "none", 20.0);
+  for (int k = 0; k < 30; ++k) rig.tick();
+  REQUIRE(rig.outputs.back().state == SupervisorState::monitoring);
+  rig.bus.set_bus_off(true);
+  for (int k = 0; k < 4; ++k) rig.tick();  // ticks 30..33
+  // At once, though the last policy command (tick 29) is still fresh at tick 30.
+  CHECK_FALSE(executive::has(rig.outputs[30].flags, executive::TickFlag::policy_stale));
+  for (std::size_t k = 30; k < 34; ++k) {
+    CAPTURE(k);
+    REQUIRE(rig.outputs[k].state == SupervisorState::failsafe);
+    REQUIRE(executive::has(rig.outputs[k].flags, executive::TickFlag::bus_off));
+  }
+  CHECK(rig.node->supervisor().transitions().back().reason == executive::TransitionReason::bus_off);
+  // The actuators heard nothing: the last command held for 150 ms (ticks 30..32), then brake.
+  CHECK(rig.plant->counters().actuator_held == 3);
+  CHECK(rig.plant->counters().actuator_missing == 1);
+  CHECK(rig.applied[33].action.a1 == 0.0);
+  rig.bus.set_bus_off(false);
+  // Tick 34: each end's alive counter jumped by the 4 frames lost on the bus, more than the
+  // check's 2: both re-synchronise on that frame and refuse it (runtime/codec/alive_counter.hpp).
+  rig.tick();
+  CHECK(rig.outputs[34].state == SupervisorState::failsafe);
+  CHECK(rig.node->counters().rejected_counter == 2);  // the policy command and the vehicle status
+  CHECK(rig.plant->counters().actuator_rejected == 1);
+  CHECK(rig.plant->counters().actuator_missing == 2);
+  // Tick 35: in sequence again, one healthy tick (the rig's recovery_ticks): monitoring.
+  rig.tick();
+  CHECK(rig.outputs[35].state == SupervisorState::monitoring);
+  CHECK(rig.node->supervisor().transitions().back().reason == executive::TransitionReason::inputs_recovered);
+  CHECK(rig.plant->counters().actuator_missing == 2);
+}
+
 TEST_CASE("ecu over CAN: corrupted policy commands are refused and counted, the rest pass", "[ecu][integration]") {
   const sim::Scenario s = scenario(4);
   Rig rig(s, "none", 20.0);
