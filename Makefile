@@ -5,13 +5,14 @@
 JOBS ?= 2
 CMAKE_FLAGS ?= -DERM_WERROR=ON
 
-.PHONY: all deps release asan test test-release test-asan demo clean help
+.PHONY: all deps release asan test test-release test-asan hil demo clean help
 
 all: release
 
 help:
 	@echo "make demo   - build (release) and run the main job"
 	@echo "make test   - build release and sanitizer trees and run the whole suite"
+	@echo "make hil    - the vcan tests alone (label hil): in the qemu VM, or natively with HIL_NATIVE=1 (vcan0)"
 	@echo "make release | asan | clean"
 
 deps:
@@ -33,6 +34,11 @@ test-asan: asan
 	@ctest --preset asan
 
 test: test-release test-asan
+
+# The vcan hardware-in-the-loop tests (tests/hil): in the VM of toolchain/hil/vm.sh, or with
+# HIL_NATIVE=1 on this host's vcan0 (ERM_VCAN_IFACE=vcan0). make test runs them too.
+hil: release
+	@$(if $(HIL_NATIVE),ERM_VCAN_IFACE=vcan0 )ctest --preset release -L hil
 
 demo: release
 	@toolchain/demo.sh build/release/bin

@@ -53,7 +53,7 @@ constexpr const char* kUsage =
     "  --can IFACE          the CAN interface (can0; vcan0 beside erm-sim serve)\n"
     "  --camera shm:NAME    the shared-memory camera channel (erm-sim serve writes it)\n"
     "  --lockstep           tick when the vehicle's tick is complete, on its time line (the\n"
-    "                       handshake with erm-sim serve --lockstep); ends after 2 s of silence\n"
+    "                       handshake with erm-sim serve); ends 2 s after the vehicle's last tick\n"
     "  --ticks N            stop after N ticks (default: until SIGINT, SIGTERM or SIGHUP)\n"
     "  --log FILE           every frame the node sends and receives, in candump's log format\n"
     "  --json               the run's summary as JSON on stdout\n"
@@ -78,8 +78,9 @@ struct Options {
 // Exit statuses as the host tools': 2 for usage, 1 for everything else.
 constexpr int kUsageError = 2;
 constexpr int kFailure = 1;
-constexpr int kIdleExit_ms = 2000;      // lockstep: the vehicle has gone
-constexpr int kCameraWait_ms = 10'000;  // start-up: the camera channel appears
+constexpr int kIdleExit_ms = 2000;         // lockstep: the vehicle has gone
+constexpr int kFirstTickWait_ms = 60'000;  // lockstep: the vehicle's first tick (a slow start-up, a VM)
+constexpr int kCameraWait_ms = 10'000;     // start-up: the camera channel appears
 constexpr int kPollSlice_ms = 100;
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -149,8 +150,10 @@ class RealTimeTask final : public executive::PeriodicTask {
   ecu::LatencyHistogram& latency_;
 };
 
-// Lockstep: tick whenever the vehicle's tick is complete; wait on the socket in between.
-std::uint64_t run_lockstep(ecu::LockstepPorts& ports, ecu::Ecu& node, int socket, long long max_ticks) {
+// Lockstep: tick whenever the vehicle's tick is complete; wait on the socket in between. The run
+// ends kIdleExit_ms after the vehicle's last tick (it has finished), or finds no vehicle when
+// the first tick does not come within kFirstTickWait_ms.
+std::uint64_t run_lockstep(ecu::LockstepPorts& ports, ecu::Ecu& node, int socket, long long max_ticks, bool& no_vehicle) {
   std::uint64_t ticks = 0;
   int idle_ms = 0;
   while (!g_stop && (max_ticks == 0 || ticks < static_cast<std::uint64_t>(max_ticks))) {
@@ -161,8 +164,11 @@ std::uint64_t run_lockstep(ecu::LockstepPorts& ports, ecu::Ecu& node, int socket
       continue;
     }
     pollfd fd{socket, POLLIN, 0};
-    if (::poll(&fd, 1, kPollSlice_ms) == 0 && (idle_ms += kPollSlice_ms) >= kIdleExit_ms) break;
+    if (::poll(&fd, 1, kPollSlice_ms) != 0) continue;
+    idle_ms += kPollSlice_ms;
+    if (idle_ms >= (ticks == 0 ? kFirstTickWait_ms : kIdleExit_ms)) break;
   }
+  no_vehicle = ticks == 0 && !g_stop;
   return ticks;
 }
 
@@ -280,7 +286,9 @@ int run(const Options& options) {
   std::uint64_t ticks = 0;
   std::optional<executive::FixedRateLoop> loop;
   if (lockstep) {
-    ticks = run_lockstep(*lockstep, *node, can.value()->native_handle(), options.ticks);
+    bool no_vehicle = false;
+    ticks = run_lockstep(*lockstep, *node, can.value()->native_handle(), options.ticks, no_vehicle);
+    if (no_vehicle) return fail("lockstep: no vehicle tick on " + std::string(options.can) + " within 60 s");
   } else {
     loop.emplace(clock, std::chrono::milliseconds(config.period_ms));
     RealTimeTask task(*node, clock, *latency);

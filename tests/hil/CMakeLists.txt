@@ -1,4 +1,4 @@
-# Tests that need a real CAN interface (label "hil"): they run where ERM_VCAN_IFACE names a vcan
-# (natively, or in the HIL VM) and report "not run" (CTest: skipped) everywhere else.
+# Tests that need a real CAN interface (label "hil"): natively where ERM_VCAN_IFACE names a vcan,
+# else in the HIL VM (toolchain/hil/vm.sh); ERM_HIL_VM=0 skips them (CTest: skipped).
 add_test(NAME hil_two_process COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_process.sh $<TARGET_FILE_DIR:erm-ecu> ${PROJECT_SOURCE_DIR})
 set_tests_properties(hil_two_process PROPERTIES LABELS "hil" SKIP_RETURN_CODE 77)

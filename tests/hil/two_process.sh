@@ -7,8 +7,9 @@
 #   real time, 200 ticks: erm-ecu's deadline misses and capture-to-bus latency, reported (no time
 #     is asserted: the machine is shared, or a VM under TCG).
 # The runs (two_process_run.sh) need a vcan: natively where ERM_VCAN_IFACE names one (`ip link add
-# dev vcan0 type vcan && ip link set vcan0 up`), else in the HIL VM when ERM_HIL_VM=1
-# (toolchain/hil/vm.sh); the checks run here. Exit 77 (CTest: skipped) when neither.
+# dev vcan0 type vcan && ip link set vcan0 up`), else in the HIL VM (toolchain/hil/vm.sh: qemu
+# booting Debian's kernel, about 100 s here); the checks run here. ERM_HIL_VM=0 skips the VM
+# (exit 77, CTest: skipped).
 # usage: two_process.sh BIN_DIR REPO
 set -u
 bin="$1"
@@ -27,11 +28,11 @@ ules=("1=$(ule_of 1)" "6=$(ule_of 6)")
 if [ -n "${ERM_VCAN_IFACE:-}" ]; then
   echo "two_process: natively on $ERM_VCAN_IFACE"
   tests/hil/two_process_run.sh "$bin" "$ERM_VCAN_IFACE" "$work/out" "${ules[@]}"
-elif [ "${ERM_HIL_VM:-0}" = 1 ]; then
+elif [ "${ERM_HIL_VM:-1}" != 0 ]; then
   echo "two_process: in the HIL VM"
   toolchain/hil/vm.sh --bin "$bin" --out "$work/out" -- /erm/repo/tests/hil/two_process_run.sh /erm/bin vcan0 /erm/out "${ules[@]}"
 else
-  echo "two_process: not run: no vcan here (set ERM_VCAN_IFACE to one, or ERM_HIL_VM=1: make hil)"
+  echo "two_process: not run: ERM_HIL_VM=0 and no vcan named by ERM_VCAN_IFACE"
   exit 77
 fi
 echo "two_process: the runs exited $?"
@@ -62,10 +63,11 @@ for s in 1 6; do
     --telemetry "$out/inproc$s.csv" --lockstep 2>/dev/null)
   check "scenario $s: canmatrix decodes erm-ecu's log to the in-process telemetry" one_line_naming "$decoded" "match the telemetry"
 done
-check "real time: erm-ecu ran 200 ticks" test "$(field "$out/rt.json" ticks)" = 200
-check "real time: an actuator command every tick" test "$(field "$out/rt.json" actuator_sent)" = 200
+check "real time: erm-sim serve exits 0" test "$(cat "$out/rt_serve.status" 2>/dev/null)" = 0
+check "real time: erm-ecu ends on SIGTERM with its summary (exit 0)" test "$(cat "$out/rt.status" 2>/dev/null)" = 0
+check "real time: an actuator command every erm tick" test "$(field "$out/rt.json" actuator_sent)" = "$(field "$out/rt.json" ticks)"
 check "real time: latency measured" test "$(field "$out/rt.json" latency_ms.samples)" != 0
-echo "real time (200 ticks): capture to bus median $(field "$out/rt.json" latency_ms.median) ms," \
+echo "real time (vehicle 200 ticks, erm $(field "$out/rt.json" ticks)): capture to bus median $(field "$out/rt.json" latency_ms.median) ms," \
   "p99 $(field "$out/rt.json" latency_ms.p99) ms, max $(field "$out/rt.json" latency_ms.max) ms;" \
   "deadline misses $(field "$out/rt.json" deadline_misses); vehicle: held $(field "$out/rt_serve.json" actuator_held)," \
   "missing $(field "$out/rt_serve.json" actuator_missing)"

@@ -45,7 +45,15 @@ for pair in "$@"; do
   two_processes "ecu$s" --set "detector.ule=$ule" --camera "shm:erm-hil-$s" --lockstep --log "$out/ecu$s.log" -- \
     --camera "shm:erm-hil-$s" --scenario "$s" --json >"$out/serve$s.json" 2>"$out/serve$s.err" || status=1
 done
+# Real time: the vehicle runs 200 ticks; erm-ecu runs until it is told to stop.
 ule="${1#*=}"
-two_processes rt --set "detector.ule=$ule" --camera shm:erm-hil-rt --ticks 200 -- \
-  --camera shm:erm-hil-rt --scenario 1 --realtime --ticks 200 --json >"$out/rt_serve.json" 2>"$out/rt_serve.err" || status=1
+"$bin/erm-ecu" --set "detector.ule=$ule" --can "$iface" --camera shm:erm-hil-rt --json >"$out/rt.json" 2>"$out/rt.err" &
+ecu=$!
+listening "$out/rt.err" || status=1
+"$bin/erm-sim" serve --can "$iface" --camera shm:erm-hil-rt --scenario 1 --realtime --ticks 200 --json \
+  >"$out/rt_serve.json" 2>"$out/rt_serve.err"
+echo "$?" >"$out/rt_serve.status"
+kill -TERM "$ecu"
+wait "$ecu"
+echo "$?" >"$out/rt.status"
 exit $status

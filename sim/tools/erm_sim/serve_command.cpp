@@ -128,12 +128,12 @@ int serve_command(int argc, const char* const* argv) {
   const auto seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
   const sim::Scenario scenario = sim::load_scenario(scenario_path(args.get("scenario")));
 
-  // Start-up: the ports, then the world (everything allocated here, nothing per tick).
+  // Start-up, everything allocated here, nothing per tick: the bus, the world, and the camera
+  // channel last -- erm-ecu starts ticking when it appears, so the vehicle must be ready then.
   drivers::SocketCanConfig can_config;
   can_config.interface = args.get("can");
   can_config.receive_ids = {codec::kActuatorCommandId};
   auto can = cli::value_or_throw(drivers::SocketCanPort::open(can_config));
-  auto camera = cli::value_or_throw(drivers::ShmFrameWriter::create(camera_name.substr(4)));
   drivers::SimulatedClock lockstep_clock;
   drivers::PosixClock posix_clock;
   const hal::Clock& clock = realtime ? static_cast<const hal::Clock&>(posix_clock) : lockstep_clock;
@@ -146,6 +146,7 @@ int serve_command(int argc, const char* const* argv) {
   auto world = std::make_unique<sim::ScenarioWorld>(scenario, seed, replication, sim::target_speed_kmh(*test));
   auto plant = std::make_unique<sim::VehiclePlant>(*world, bus, sim::manual_trigger(*test) ? scenario.manual_trigger_distance_m : -1.0);
   plant->set_lockstep(!realtime);
+  auto camera = cli::value_or_throw(drivers::ShmFrameWriter::create(camera_name.substr(4)));
   Vehicle vehicle{*plant, *camera, clock};
   for (const int signal : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal, on_serve_signal);
   if (realtime) {
