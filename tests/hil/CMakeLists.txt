@@ -1,4 +1,7 @@
 # Tests that need a real CAN interface (label "hil"): natively where ERM_VCAN_IFACE names a vcan,
 # else in the HIL VM (toolchain/hil/vm.sh); ERM_HIL_VM=0 skips them (CTest: skipped).
 add_test(NAME hil_two_process COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_process.sh $<TARGET_FILE_DIR:erm-ecu> ${PROJECT_SOURCE_DIR})
-set_tests_properties(hil_two_process PROPERTIES LABELS "hil" SKIP_RETURN_CODE 77)
+set_tests_properties(hil_two_process PROPERTIES LABELS "hil" SKIP_RETURN_CODE 77 RESOURCE_LOCK hil_vm)
+add_test(NAME hil_socketcan_contract COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/socketcan_contract.sh
+  $<TARGET_FILE:erm_test_socketcan_contract> ${PROJECT_SOURCE_DIR})
+set_tests_properties(hil_socketcan_contract PROPERTIES LABELS "hil" SKIP_RETURN_CODE 77 RESOURCE_LOCK hil_vm)
