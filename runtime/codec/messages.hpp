@@ -7,6 +7,7 @@
 //            bytes 0..6 — a frame replayed on another ID fails its CRC.
 // Encoders always produce a frame their decoder accepts; decoders accept nothing else.
 
+#include <cstddef>
 #include <cstdint>
 
 #include "hal/base/status.hpp"
@@ -95,6 +96,8 @@ enum class DecodeError : std::uint8_t {
   reserved_not_zero,    // a reserved bit or byte is set
   value_out_of_range,   // supervisor_state > 2 or response_step > 30
 };
+
+inline constexpr std::size_t kDecodeErrorCount = static_cast<std::size_t>(DecodeError::value_out_of_range) + 1;
 
 const char* to_string(DecodeError error) noexcept;  // stable, lower-case, never null
 

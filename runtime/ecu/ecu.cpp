@@ -56,14 +56,17 @@ namespace {
 // Decodes `frame` into `out` and checks its alive counter: true if the message may be used.
 template <class Message>
 bool accept(const hal::CanFrame& frame, Message& out, codec::AliveCounterCheck& sequence, PortCounters& counters) noexcept {
+  const codec::DecodeError error = codec::check(frame, frame.id);
   std::uint8_t counter = 0;
-  if (codec::decode(frame, out, counter) != base::Status::ok) {
+  if (error != codec::DecodeError::none || codec::decode(frame, out, counter) != base::Status::ok) {
     ++counters.rejected_format;
+    ++counters.rejected_by_reason[static_cast<std::size_t>(error)];
     return false;
   }
   const codec::CounterVerdict verdict = sequence.check(counter);
   if (!codec::accepted(verdict)) {
     ++counters.rejected_counter;
+    ++(verdict == codec::CounterVerdict::repeated ? counters.counter_repeated : counters.counter_out_of_sequence);
     return false;
   }
   if (verdict == codec::CounterVerdict::ok_some_lost) ++counters.counter_gaps;
@@ -100,6 +103,8 @@ void Ecu::read_bus() noexcept {
       if (!accept(frame, trigger, trigger_counter_, counters_)) continue;
       manual_trigger_ = trigger.manual_trigger;
       ++counters_.trigger_accepted;
+    } else if (frame.id == codec::kActuatorCommandId || frame.id == codec::kErmStatusId) {
+      ++counters_.id_conflicts;  // a node never reads back its own frames: someone else sends them
     } else {
       ++counters_.foreign_frames;
     }

@@ -8,6 +8,7 @@
 // No heap, no exceptions, bounded work: at most kMaxFramesPerTick received frames are handled
 // per tick, the rest wait for the next one (oldest first, so nothing is reordered).
 
+#include <array>
 #include <cstdint>
 
 #include "algorithms/bo/responder.hpp"
@@ -16,6 +17,7 @@
 #include "hal/ports/clock.hpp"
 #include "hal/types/image.hpp"
 #include "runtime/codec/alive_counter.hpp"
+#include "runtime/codec/messages.hpp"
 #include "runtime/executive/fixed_rate_loop.hpp"
 #include "runtime/executive/observation_model.hpp"
 #include "runtime/executive/supervisor.hpp"
@@ -24,16 +26,20 @@ namespace erm::ecu {
 
 // What the node saw on its ports, for telemetry and tests. Counts only grow.
 struct PortCounters {
-  std::uint64_t frames_received = 0;   // camera frames taken from the camera port
-  std::uint64_t camera_faults = 0;     // ticks on which the camera port reported io_error
-  std::uint64_t policy_accepted = 0;   // policy commands that passed every check
-  std::uint64_t trigger_accepted = 0;  // test-trigger messages that passed every check
-  std::uint64_t status_accepted = 0;   // vehicle-status messages that passed every check
-  std::uint64_t rejected_format = 0;   // our IDs, but wrong length, flags, CRC or reserved bits
-  std::uint64_t rejected_counter = 0;  // alive counter repeated or out of sequence
-  std::uint64_t counter_gaps = 0;      // accepted with frames lost in between
-  std::uint64_t foreign_frames = 0;    // IDs that are not ours (ignored)
-  std::uint64_t bus_faults = 0;        // receive or send calls that reported io_error
+  std::uint64_t frames_received = 0;                                         // camera frames taken from the camera port
+  std::uint64_t camera_faults = 0;                                           // ticks on which the camera port reported io_error
+  std::uint64_t policy_accepted = 0;                                         // policy commands that passed every check
+  std::uint64_t trigger_accepted = 0;                                        // test-trigger messages that passed every check
+  std::uint64_t status_accepted = 0;                                         // vehicle-status messages that passed every check
+  std::uint64_t rejected_format = 0;                                         // our IDs, but wrong length, flags, CRC or reserved bits:
+  std::array<std::uint64_t, codec::kDecodeErrorCount> rejected_by_reason{};  // by codec::DecodeError
+  std::uint64_t rejected_counter = 0;                                        // alive counter repeated or out of sequence:
+  std::uint64_t counter_repeated = 0;                                        //   the same counter again (a frozen or replaying sender)
+  std::uint64_t counter_out_of_sequence = 0;                                 //   a jump of more than 2 (the check re-synchronises on it)
+  std::uint64_t id_conflicts = 0;                                            // erm's own IDs (ActuatorCommand, ErmStatus) from another sender
+  std::uint64_t counter_gaps = 0;                                            // accepted with frames lost in between
+  std::uint64_t foreign_frames = 0;                                          // IDs that are not ours (ignored)
+  std::uint64_t bus_faults = 0;                                              // receive or send calls that reported io_error
   std::uint64_t actuator_sent = 0;
   std::uint64_t actuator_send_failed = 0;  // queue full or bus fault: that tick's command is lost
   std::uint64_t status_sent = 0;           // ErmStatus frames

@@ -177,6 +177,7 @@ double ms(hal::Duration d) { return hal::to_milliseconds(d); }
 void print_summary(const Options& options, std::uint64_t ticks, const ecu::Ecu& node, const executive::LoopStats* loop,
                    const ecu::LatencyHistogram& latency, const ecu::LockstepPorts* lockstep,
                    const drivers::SocketCanPort& can, const drivers::CandumpLog* log) {
+  const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };  // for %llu
   const ecu::PortCounters& c = node.counters();
   const hal::CanErrorState bus = can.error_state();
   const char* bus_state = bus.bus_state == hal::CanBusState::bus_off         ? "bus_off"
@@ -185,36 +186,41 @@ void print_summary(const Options& options, std::uint64_t ticks, const ecu::Ecu& 
   const unsigned long long overruns = loop ? loop->overruns : 0;
   if (!options.json) {
     std::printf("erm-ecu: %s on %s and %s: %llu ticks; policy commands accepted %llu, frames refused %llu; actuator commands sent %llu, failed %llu\n",
-                options.lockstep ? "lockstep" : "real time", options.can, options.camera, static_cast<unsigned long long>(ticks),
-                static_cast<unsigned long long>(c.policy_accepted), static_cast<unsigned long long>(c.rejected_format + c.rejected_counter),
-                static_cast<unsigned long long>(c.actuator_sent), static_cast<unsigned long long>(c.actuator_send_failed));
+                options.lockstep ? "lockstep" : "real time", options.can, options.camera, u(ticks),
+                u(c.policy_accepted), u(c.rejected_format + c.rejected_counter),
+                u(c.actuator_sent), u(c.actuator_send_failed));
     if (!options.lockstep)
       std::printf("  capture to bus: median %.3f ms, p99 %.3f ms, max %.3f ms over %llu ticks; deadline misses %llu\n",
                   ms(latency.quantile(0.5)), ms(latency.quantile(0.99)), ms(latency.max()),
-                  static_cast<unsigned long long>(latency.count()), overruns);
+                  u(latency.count()), overruns);
     return;
   }
   std::printf("{\"mode\": \"%s\", \"can\": \"%s\", \"camera\": \"%s\", \"ticks\": %llu,\n", options.lockstep ? "lockstep" : "realtime",
-              options.can, options.camera, static_cast<unsigned long long>(ticks));
+              options.can, options.camera, u(ticks));
   std::printf(" \"frames_received\": %llu, \"camera_faults\": %llu, \"policy_accepted\": %llu, \"status_accepted\": %llu, \"trigger_accepted\": %llu,\n",
-              static_cast<unsigned long long>(c.frames_received), static_cast<unsigned long long>(c.camera_faults),
-              static_cast<unsigned long long>(c.policy_accepted), static_cast<unsigned long long>(c.status_accepted),
-              static_cast<unsigned long long>(c.trigger_accepted));
-  std::printf(" \"rejected_format\": %llu, \"rejected_counter\": %llu, \"counter_gaps\": %llu, \"foreign_frames\": %llu, \"bus_faults\": %llu,\n",
-              static_cast<unsigned long long>(c.rejected_format), static_cast<unsigned long long>(c.rejected_counter),
-              static_cast<unsigned long long>(c.counter_gaps), static_cast<unsigned long long>(c.foreign_frames),
-              static_cast<unsigned long long>(c.bus_faults));
+              u(c.frames_received), u(c.camera_faults),
+              u(c.policy_accepted), u(c.status_accepted),
+              u(c.trigger_accepted));
+  std::printf(" \"rejected_format\": %llu, \"rejected_by_reason\": {", u(c.rejected_format));
+  for (std::size_t r = 1; r < codec::kDecodeErrorCount; ++r)  // 0 is "none"
+    std::printf("%s\"%s\": %llu", r > 1 ? ", " : "", codec::to_string(static_cast<codec::DecodeError>(r)),
+                u(c.rejected_by_reason[r]));
+  std::printf("},\n \"rejected_counter\": %llu, \"counter_repeated\": %llu, \"counter_out_of_sequence\": %llu, \"counter_gaps\": %llu,\n",
+              u(c.rejected_counter), u(c.counter_repeated),
+              u(c.counter_out_of_sequence), u(c.counter_gaps));
+  std::printf(" \"id_conflicts\": %llu, \"foreign_frames\": %llu, \"bus_faults\": %llu,\n", u(c.id_conflicts),
+              u(c.foreign_frames), u(c.bus_faults));
   std::printf(" \"actuator_sent\": %llu, \"actuator_send_failed\": %llu, \"status_sent\": %llu, \"status_send_failed\": %llu,\n",
-              static_cast<unsigned long long>(c.actuator_sent), static_cast<unsigned long long>(c.actuator_send_failed),
-              static_cast<unsigned long long>(c.status_sent), static_cast<unsigned long long>(c.status_send_failed));
+              u(c.actuator_sent), u(c.actuator_send_failed),
+              u(c.status_sent), u(c.status_send_failed));
   std::printf(" \"bus_state\": \"%s\", \"tx_errors\": %u, \"rx_overruns\": %u, \"deadline_misses\": %llu,\n", bus_state, bus.tx_errors,
               bus.rx_overruns, overruns);
   std::printf(" \"latency_ms\": {\"samples\": %llu, \"median\": %.4f, \"p99\": %.4f, \"max\": %.4f},\n",
-              static_cast<unsigned long long>(latency.count()), ms(latency.quantile(0.5)), ms(latency.quantile(0.99)), ms(latency.max()));
+              u(latency.count()), ms(latency.quantile(0.5)), ms(latency.quantile(0.99)), ms(latency.max()));
   std::printf(" \"lockstep_frames_missing\": %llu, \"lockstep_frames_dropped\": %llu, \"log_lines\": %llu, \"log_dropped\": %llu}\n",
-              static_cast<unsigned long long>(lockstep ? lockstep->counters().frames_missing : 0),
-              static_cast<unsigned long long>(lockstep ? lockstep->counters().frames_dropped : 0),
-              static_cast<unsigned long long>(log ? log->recorded() : 0), static_cast<unsigned long long>(log ? log->dropped() : 0));
+              u(lockstep ? lockstep->counters().frames_missing : 0),
+              u(lockstep ? lockstep->counters().frames_dropped : 0),
+              u(log ? log->recorded() : 0), u(log ? log->dropped() : 0));
 }
 
 int fail(const std::string& message) {
@@ -256,7 +262,10 @@ int run(const Options& options) {
   for (const int signal : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal, on_signal);
   drivers::SocketCanConfig can_config;
   can_config.interface = options.can;
-  can_config.receive_ids = {codec::kPolicyCommandId, codec::kTestTriggerId, codec::kVehicleStatusId};
+  // The messages the node consumes, and its own two: read from the bus, they are another
+  // sender's (the socket never returns our own frames), counted as ID conflicts.
+  can_config.receive_ids = {codec::kPolicyCommandId, codec::kTestTriggerId, codec::kVehicleStatusId,
+                            codec::kActuatorCommandId, codec::kErmStatusId};
   auto can = drivers::SocketCanPort::open(can_config);
   if (!can.ok()) return fail(can.error());
   // From here on no frame is missed: a simulator in lockstep may start (the line says when).

@@ -5,3 +5,5 @@ set_tests_properties(hil_two_process PROPERTIES LABELS "hil" SKIP_RETURN_CODE 77
 add_test(NAME hil_socketcan_contract COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/socketcan_contract.sh
   $<TARGET_FILE:erm_test_socketcan_contract> ${PROJECT_SOURCE_DIR})
 set_tests_properties(hil_socketcan_contract PROPERTIES LABELS "hil" SKIP_RETURN_CODE 77 RESOURCE_LOCK hil_vm)
+add_test(NAME hil_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults.sh $<TARGET_FILE_DIR:erm-ecu> ${PROJECT_SOURCE_DIR})
+set_tests_properties(hil_faults PROPERTIES LABELS "hil" SKIP_RETURN_CODE 77 RESOURCE_LOCK hil_vm)

@@ -6,6 +6,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -15,6 +17,7 @@
 #include "drivers/camera/frame_mailbox.hpp"
 #include "drivers/can_loopback/loopback_can_bus.hpp"
 #include "drivers/clock/simulated_clock.hpp"
+#include "runtime/codec/crc8.hpp"
 #include "runtime/codec/messages.hpp"
 #include "runtime/ecu/ecu.hpp"
 #include "runtime/host/model_io/observation_loader.hpp"
@@ -250,6 +253,63 @@ TEST_CASE("ecu over CAN: corrupted policy commands are refused and counted, the 
   CHECK(c.counter_gaps == 19);
   // One lost command is within the 100 ms timeout: never a failsafe after start-up.
   for (std::size_t k = 1; k < rig.outputs.size(); ++k) REQUIRE(rig.outputs[k].state != executive::SupervisorState::failsafe);
+}
+
+TEST_CASE("ecu node: every refused frame is counted by its kind", "[ecu]") {
+  drivers::SimulatedClock clock;
+  drivers::LoopbackCanBus bus(clock);
+  drivers::FrameMailbox camera;
+  const auto responder = bo::make_responder("none", 1);
+  ecu::Ecu node(shipped_model(), *responder, camera, bus.node_a(), clock);
+  hal::CanPort& peer = bus.node_b();
+  const auto send = [&](const hal::CanFrame& f) { REQUIRE(peer.try_send(f) == base::Status::ok); };
+  const auto reseal = [](hal::CanFrame f) {  // the CRC made right again after an edit (erm.dbc's rule)
+    std::array<std::uint8_t, 9> covered{static_cast<std::uint8_t>(f.id & 0xFF), static_cast<std::uint8_t>(f.id >> 8)};
+    std::copy(f.data.begin(), f.data.begin() + 7, covered.begin() + 2);
+    f.data[codec::kCrcByte] = codec::crc8_sae_j1850(covered);
+    return f;
+  };
+  const hal::CanFrame policy0 = codec::encode(codec::PolicyCommand{{0.6, 0.5}}, 0);
+  send(policy0);                                             // initial: accepted
+  send(policy0);                                             // the same counter again
+  send(codec::encode(codec::PolicyCommand{{0.6, 0.5}}, 6));  // a jump of 6: refused, re-synchronised
+  send(codec::encode(codec::PolicyCommand{{0.6, 0.5}}, 7));  // in sequence again: accepted
+  hal::CanFrame bad_crc = codec::encode(codec::PolicyCommand{{0.6, 0.5}}, 8);
+  bad_crc.data[0] ^= 0x01;
+  send(bad_crc);
+  hal::CanFrame short_frame = codec::encode(codec::PolicyCommand{{0.6, 0.5}}, 8);
+  short_frame.length = 7;
+  send(short_frame);
+  hal::CanFrame reserved = codec::encode(codec::PolicyCommand{{0.6, 0.5}}, 8);
+  reserved.data[4] = 0x01;
+  send(reseal(reserved));
+  hal::CanFrame extended = codec::encode(codec::PolicyCommand{{0.6, 0.5}}, 8);
+  extended.extended_id = true;
+  send(extended);
+  hal::CanFrame fd = codec::encode(codec::PolicyCommand{{0.6, 0.5}}, 8);
+  fd.fd = true;
+  send(fd);
+  send(codec::encode(codec::ActuatorCommand{}, 0));  // our own IDs, from someone else
+  send(codec::encode(codec::ErmStatus{}, 0));
+  hal::CanFrame unknown;
+  unknown.id = 0x555;
+  unknown.length = 8;
+  send(unknown);
+  (void)node.tick();
+
+  const ecu::PortCounters& c = node.counters();
+  const auto by = [&](codec::DecodeError e) { return c.rejected_by_reason[static_cast<std::size_t>(e)]; };
+  CHECK(c.policy_accepted == 2);
+  CHECK(c.counter_repeated == 1);
+  CHECK(c.counter_out_of_sequence == 1);
+  CHECK(c.rejected_counter == 2);
+  CHECK(by(codec::DecodeError::crc_mismatch) == 1);
+  CHECK(by(codec::DecodeError::wrong_length) == 1);
+  CHECK(by(codec::DecodeError::reserved_not_zero) == 1);
+  CHECK(by(codec::DecodeError::not_classic) == 1);
+  CHECK(c.rejected_format == 4);
+  CHECK(c.id_conflicts == 2);
+  CHECK(c.foreign_frames == 2);  // the extended ID and 0x555
 }
 
 TEST_CASE("ecu over CAN: a whole episode (plant + node, GP-UCB responses) allocates nothing", "[ecu][integration][alloc]") {
