@@ -20,7 +20,7 @@ void VehiclePlant::send_messages() noexcept {
   };
   codec::PolicyCommand policy;
   policy.action = world_.autopilot.act(episode.vehicle());
-  send(codec::encode(policy, policy_counter_.next()));
+  if (!policy_silent_) send(codec::encode(policy, policy_counter_.next()));
   if (manual_trigger_distance_m_ >= 0.0) {
     codec::TestTrigger trigger;
     trigger.manual_trigger = episode.obstacle_distance().along_lane_m <= manual_trigger_distance_m_;

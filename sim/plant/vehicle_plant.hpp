@@ -52,6 +52,8 @@ class VehiclePlant {
   VehiclePlant(ScenarioWorld& world, hal::CanPort& bus, double manual_trigger_distance_m = -1.0) noexcept;
 
   void set_lockstep(bool lockstep) noexcept { lockstep_ = lockstep; }
+  // Fault injection (HIL): while silent the policy ECU sends nothing; the rest goes on.
+  void set_policy_silent(bool silent) noexcept { policy_silent_ = silent; }
 
   // Stamps the current state's frame (rendered by the constructor or the last advance) `now`.
   const hal::Image& capture(hal::TimePoint now) noexcept;
@@ -74,6 +76,7 @@ class VehiclePlant {
   hal::CanPort& bus_;
   double manual_trigger_distance_m_;
   bool lockstep_ = false;
+  bool policy_silent_ = false;
   hal::Image frame_{};
   codec::ActuatorCommand newest_{};      // the newest accepted command
   hal::TimePoint newest_received_{};     // and its receive time

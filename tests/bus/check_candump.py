@@ -31,7 +31,8 @@ def main():
     parser.add_argument("--dbc", required=True)
     parser.add_argument("--log", required=True, help="candump log (candump -L format)")
     parser.add_argument("--telemetry", required=True, help="the run's telemetry CSV")
-    parser.add_argument("--lockstep", action="store_true", help="also: times are the ticks' and the frame echo is tick mod 256")
+    parser.add_argument("--lockstep", action="store_true", help="also: the frame echo is the tick mod 256")
+    parser.add_argument("--times", action="store_true", help="also: the frames' times are their ticks' (a log on the simulation's time line)")
     args = parser.parse_args()
 
     db = canmatrix.formats.loadp_flat(args.dbc)
@@ -65,7 +66,7 @@ def main():
             expect(int(s["SupervisorState"]) == state, k, name, "SupervisorState", s["SupervisorState"], row["state"])
             expect(int(s["ResponseStep"]) == step, k, name, "ResponseStep", s["ResponseStep"], step)
             expect(int(s["AliveCounter"]) == k % 16, k, name, "AliveCounter", s["AliveCounter"], k % 16)
-            if args.lockstep:
+            if args.times:
                 expect(abs(stamp - time_s) < 1e-6, k, name, "(time)", stamp, time_s)
         _, a, _ = frames["ActuatorCommand"][k]
         for signal in ("A1", "A2"):

@@ -7,3 +7,5 @@ add_test(NAME hil_socketcan_contract COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/socketc
 set_tests_properties(hil_socketcan_contract PROPERTIES LABELS "hil" SKIP_RETURN_CODE 77 RESOURCE_LOCK hil_vm)
 add_test(NAME hil_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults.sh $<TARGET_FILE_DIR:erm-ecu> ${PROJECT_SOURCE_DIR})
 set_tests_properties(hil_faults PROPERTIES LABELS "hil" SKIP_RETURN_CODE 77 RESOURCE_LOCK hil_vm)
+add_test(NAME hil_silence COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/silence.sh $<TARGET_FILE_DIR:erm-ecu> ${PROJECT_SOURCE_DIR})
+set_tests_properties(hil_silence PROPERTIES LABELS "hil" SKIP_RETURN_CODE 77 RESOURCE_LOCK hil_vm TIMEOUT 2700)

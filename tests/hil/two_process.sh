@@ -60,8 +60,12 @@ for s in 1 6; do
   check "scenario $s: erm-ecu's bus log is the in-process node's, line for line" \
     diff -q <(cut -d' ' -f1,3 "$out/ecu$s.log") <(cut -d' ' -f1,3 "$out/inproc$s.log")
   decoded=$(/usr/bin/python3 tests/bus/check_candump.py --dbc runtime/codec/erm.dbc --log "$out/ecu$s.log" \
-    --telemetry "$out/inproc$s.csv" --lockstep 2>/dev/null)
+    --telemetry "$out/inproc$s.csv" --lockstep --times 2>/dev/null)
   check "scenario $s: canmatrix decodes erm-ecu's log to the in-process telemetry" one_line_naming "$decoded" "match the telemetry"
+  # The same bus as candump recorded it (an outside logger, real time stamps).
+  decoded=$(/usr/bin/python3 tests/bus/check_candump.py --dbc runtime/codec/erm.dbc --log "$out/candump$s.log" \
+    --telemetry "$out/inproc$s.csv" --lockstep 2>/dev/null)
+  check "scenario $s: canmatrix decodes candump -L's record to the in-process telemetry" one_line_naming "$decoded" "match the telemetry"
 done
 check "real time: erm-sim serve exits 0" test "$(cat "$out/rt_serve.status" 2>/dev/null)" = 0
 check "real time: erm-ecu ends on SIGTERM with its summary (exit 0)" test "$(cat "$out/rt.status" 2>/dev/null)" = 0

@@ -4,6 +4,7 @@
 #   inprocN.{log,csv,json}  erm-sim ecu, scenario N in one process (the reference)
 #   ecuN.{log,json,err}     erm-ecu --lockstep on IFACE      } scenario N as two processes
 #   serveN.{json,err}       erm-sim serve on IFACE            }
+#   candumpN.log            the bus as candump -L recorded it }
 #   rt.{json,err}, rt_serve.json   200 real-time ticks of scenario 1
 # usage: two_process_run.sh BIN_DIR IFACE OUT N=ULE...   (run from the repository's root)
 set -u
@@ -42,8 +43,11 @@ status=0
 for pair in "$@"; do
   s="${pair%%=*}" ule="${pair#*=}"
   "$bin/erm-sim" ecu --scenario "$s" --log "$out/inproc$s.log" --telemetry "$out/inproc$s.csv" --json >"$out/inproc$s.json" || status=1
+  candump -L "$iface" >"$out/candump$s.log" &
+  dump=$!
   two_processes "ecu$s" --set "detector.ule=$ule" --camera "shm:erm-hil-$s" --lockstep --log "$out/ecu$s.log" -- \
     --camera "shm:erm-hil-$s" --scenario "$s" --json >"$out/serve$s.json" 2>"$out/serve$s.err" || status=1
+  kill "$dump"
 done
 # Real time: the vehicle runs 200 ticks; erm-ecu runs until it is told to stop.
 ule="${1#*=}"

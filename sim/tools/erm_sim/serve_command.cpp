@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -53,7 +54,11 @@ struct Vehicle {
   const hal::Clock& clock;
   std::uint64_t ticks = 0;
 
+  std::uint64_t silence_every = 0, silence_for = 0;  // --policy-silence: ticks
+
   void publish() noexcept {
+    // Silent on the last silence_for ticks of every silence_every.
+    plant.set_policy_silent(silence_every > 0 && ticks % silence_every >= silence_every - silence_for);
     camera.publish(plant.capture(clock.now()));  // the frame before the messages: the handshake's order
     plant.send_messages();
   }
@@ -114,6 +119,7 @@ int serve_command(int argc, const char* const* argv) {
       .option("wait-ms", "MS", "lockstep: how long a tick waits for erm's answer", "10000")
       .option("ticks", "N", "stop after N ticks (0: when the episode ends)", "0")
       .option("log", "FILE", "every frame sent and received, in candump's log format")
+      .option("policy-silence", "EVERY:FOR", "fault injection: no PolicyCommand on the last FOR ticks of every EVERY", "0:0")
       .flag("json", "print the outcome as JSON");
   if (!args.parse(argc, argv, 2)) return 0;
   if (!args.given("can")) throw cli::UsageError("--can: required (the CAN interface, e.g. vcan0)");
@@ -127,6 +133,17 @@ int serve_command(int argc, const char* const* argv) {
   const auto replication = static_cast<std::uint32_t>(args.get_int("replication", 0, 1'000'000));
   const auto seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
   const sim::Scenario scenario = sim::load_scenario(scenario_path(args.get("scenario")));
+  std::uint64_t silence_every = 0, silence_for = 0;
+  {
+    const std::string text = args.get("policy-silence");
+    const auto colon = text.find(':');
+    char* end = nullptr;
+    if (colon != std::string::npos) silence_every = std::strtoull(text.c_str(), &end, 10);
+    const bool first_ok = colon != std::string::npos && end == text.c_str() + colon;
+    if (first_ok) silence_for = std::strtoull(text.c_str() + colon + 1, &end, 10);
+    if (!first_ok || *end != '\0' || silence_for > silence_every || text.size() == colon + 1)
+      throw cli::UsageError("--policy-silence: expected EVERY:FOR with FOR <= EVERY (ticks), got " + cli::quote(text));
+  }
 
   // Start-up, everything allocated here, nothing per tick: the bus, the world, and the camera
   // channel last -- erm-ecu starts ticking when it appears, so the vehicle must be ready then.
@@ -147,7 +164,7 @@ int serve_command(int argc, const char* const* argv) {
   auto plant = std::make_unique<sim::VehiclePlant>(*world, bus, sim::manual_trigger(*test) ? scenario.manual_trigger_distance_m : -1.0);
   plant->set_lockstep(!realtime);
   auto camera = cli::value_or_throw(drivers::ShmFrameWriter::create(camera_name.substr(4)));
-  Vehicle vehicle{*plant, *camera, clock};
+  Vehicle vehicle{*plant, *camera, clock, 0, silence_every, silence_for};
   for (const int signal : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal, on_serve_signal);
   if (realtime) {
     executive::FixedRateLoop loop(posix_clock, hal::kTickPeriod);
