@@ -38,6 +38,7 @@ test: test-release test-asan
 # The vcan hardware-in-the-loop tests (tests/hil): in the VM of toolchain/hil/vm.sh, or with
 # HIL_NATIVE=1 on this host's vcan0 (ERM_VCAN_IFACE=vcan0). make test runs them too.
 hil: release
+	@toolchain/install-deps.sh --hil
 	@$(if $(HIL_NATIVE),ERM_VCAN_IFACE=vcan0 )ctest --preset release -L hil
 
 demo: release

@@ -4,6 +4,13 @@
 # otherwise it prints the exact command to run and exits non-zero.
 set -euo pipefail
 
+# --hil: this, then what the vcan HIL VM needs (qemu on the host; Debian's kernel, iproute2 and
+# can-utils downloaded and unpacked into build/hil, never installed): toolchain/hil/install-hil-deps.sh.
+if [ "${1:-}" = --hil ]; then
+  "$0"
+  exec "$(dirname "$0")/hil/install-hil-deps.sh"
+fi
+
 # One package per line: what it gives us.
 packages=(
   build-essential   # g++ 12, make
