@@ -13,10 +13,11 @@
 
 #include <chrono>
 #include <csignal>
-#include <cstdlib>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <utility>
 
 #include "drivers/camera/shm_frame_channel.hpp"
 #include "drivers/can_log/candump_log.hpp"
@@ -53,8 +54,7 @@ struct Vehicle {
   drivers::ShmFrameWriter& camera;
   const hal::Clock& clock;
   std::uint64_t ticks = 0;
-
-  std::uint64_t silence_every = 0, silence_for = 0;  // --policy-silence: ticks
+  std::uint64_t silence_every = 0, silence_for = 0;  // --policy-silence, in ticks
 
   void publish() noexcept {
     // Silent on the last silence_for ticks of every silence_every.
@@ -85,6 +85,15 @@ void run_lockstep(Vehicle& vehicle, drivers::SimulatedClock& clock, int socket, 
     vehicle.advance();
     clock.advance(hal::kTickPeriod);
   }
+}
+
+// --policy-silence EVERY:FOR, FOR <= EVERY (ticks; 0:0: never silent).
+std::pair<std::uint64_t, std::uint64_t> parse_policy_silence(const std::string& text) {
+  unsigned long long every = 0, period_for = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%llu:%llu%c", &every, &period_for, &tail) != 2 || text[0] == '-' || period_for > every)
+    throw cli::UsageError("--policy-silence: expected EVERY:FOR with FOR <= EVERY (ticks), got " + cli::quote(text));
+  return {every, period_for};
 }
 
 // Real time: at each release the physics step with the newest command, then the new frame.
@@ -133,17 +142,7 @@ int serve_command(int argc, const char* const* argv) {
   const auto replication = static_cast<std::uint32_t>(args.get_int("replication", 0, 1'000'000));
   const auto seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
   const sim::Scenario scenario = sim::load_scenario(scenario_path(args.get("scenario")));
-  std::uint64_t silence_every = 0, silence_for = 0;
-  {
-    const std::string text = args.get("policy-silence");
-    const auto colon = text.find(':');
-    char* end = nullptr;
-    if (colon != std::string::npos) silence_every = std::strtoull(text.c_str(), &end, 10);
-    const bool first_ok = colon != std::string::npos && end == text.c_str() + colon;
-    if (first_ok) silence_for = std::strtoull(text.c_str() + colon + 1, &end, 10);
-    if (!first_ok || *end != '\0' || silence_for > silence_every || text.size() == colon + 1)
-      throw cli::UsageError("--policy-silence: expected EVERY:FOR with FOR <= EVERY (ticks), got " + cli::quote(text));
-  }
+  const auto [silence_every, silence_for] = parse_policy_silence(args.get("policy-silence"));
 
   // Start-up, everything allocated here, nothing per tick: the bus, the world, and the camera
   // channel last -- erm-ecu starts ticking when it appears, so the vehicle must be ready then.
