@@ -56,11 +56,10 @@ namespace {
 // Decodes `frame` into `out` and checks its alive counter: true if the message may be used.
 template <class Message>
 bool accept(const hal::CanFrame& frame, Message& out, codec::AliveCounterCheck& sequence, PortCounters& counters) noexcept {
-  const codec::DecodeError error = codec::check(frame, frame.id);
   std::uint8_t counter = 0;
-  if (error != codec::DecodeError::none || codec::decode(frame, out, counter) != base::Status::ok) {
-    ++counters.rejected_format;
-    ++counters.rejected_by_reason[static_cast<std::size_t>(error)];
+  if (codec::decode(frame, out, counter) != base::Status::ok) {
+    ++counters.rejected_format;  // the reason is asked for only then: a good frame is checked once
+    ++counters.rejected_by_reason[static_cast<std::size_t>(codec::check(frame, frame.id))];
     return false;
   }
   const codec::CounterVerdict verdict = sequence.check(counter);
