@@ -29,6 +29,9 @@ add_subdirectory(sim)
 # No firmware target may link a host or simulator target (runtime/host, sim, tests).
 include(toolchain/cmake/ErmFirmwareCheck.cmake)
 erm_check_firmware_dependencies()
+# ... and the image erm-ecu is built from compiles as an ECU's: no exceptions, no RTTI, bounded frames.
+include(toolchain/cmake/ErmFirmwareImage.cmake)
+erm_firmware_image(erm-ecu)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -5,15 +5,16 @@
 JOBS ?= 2
 CMAKE_FLAGS ?= -DERM_WERROR=ON
 
-.PHONY: all deps release asan test test-release test-asan hil demo clean help
+.PHONY: all deps release asan aarch64 ecu test test-release test-asan test-aarch64 hil demo clean help
 
 all: release
 
 help:
 	@echo "make demo   - build (release) and run the main job"
-	@echo "make test   - build release and sanitizer trees and run the whole suite"
+	@echo "make test   - build release, sanitizer and aarch64 trees and run the whole suite"
+	@echo "make ecu    - the aarch64 erm-ecu with its manifest and footprint report (build/ecu/report.md)"
 	@echo "make hil    - the vcan tests alone (label hil): in the qemu VM, or natively with HIL_NATIVE=1 (vcan0)"
-	@echo "make release | asan | clean"
+	@echo "make release | asan | aarch64 | clean"
 
 deps:
 	@toolchain/install-deps.sh
@@ -26,6 +27,16 @@ asan: deps
 	@cmake --preset asan $(CMAKE_FLAGS) >/dev/null
 	@cmake --build --preset asan -j $(JOBS)
 
+# The ECU's tree: cross-compiled for aarch64 with the arm64 libraries of a private root
+# (toolchain/aarch64/install-sysroot.sh); its tests run under qemu-aarch64 on a Cortex-A53.
+aarch64: deps
+	@toolchain/aarch64/install-sysroot.sh
+	@cmake --preset aarch64 $(CMAKE_FLAGS) >/dev/null
+	@cmake --build --preset aarch64 -j $(JOBS)
+
+ecu: deps
+	@JOBS=$(JOBS) CMAKE_FLAGS="$(CMAKE_FLAGS)" toolchain/ecu/make-ecu.sh
+
 test-release: release
 	@ctest --preset release
 
@@ -33,7 +44,12 @@ test-release: release
 test-asan: asan
 	@ctest --preset asan
 
-test: test-release test-asan
+# The firmware's suite on aarch64 (label "firmware"); its closed-loop test compares with the
+# release tree's erm-sim, so it runs after test-release.
+test-aarch64: aarch64 test-release
+	@ctest --preset aarch64
+
+test: test-release test-asan test-aarch64
 
 # The vcan hardware-in-the-loop tests (tests/hil): in the VM of toolchain/hil/vm.sh, or with
 # HIL_NATIVE=1 on this host's vcan0 (ERM_VCAN_IFACE=vcan0). make test runs them too.

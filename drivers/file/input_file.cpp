@@ -41,10 +41,14 @@ base::Expected<std::string> read_input_file(const std::string& path, std::uint64
   if (!in) return Result::failure(path + ": cannot open file");
   std::string text;
   text.reserve(static_cast<std::size_t>(info.size));
-  char chunk[1 << 16];
+  // Read straight into the string, 64 KiB at a time (a buffer that size would not fit the
+  // firmware's stack-frame bound).
+  constexpr std::size_t kChunkBytes = 1 << 16;
   while (in) {
-    in.read(chunk, sizeof chunk);
-    text.append(chunk, static_cast<std::size_t>(in.gcount()));
+    const std::size_t before = text.size();
+    text.resize(before + kChunkBytes);
+    in.read(text.data() + before, static_cast<std::streamsize>(kChunkBytes));
+    text.resize(before + static_cast<std::size_t>(in.gcount()));
     if (text.size() > max_bytes) return Result::failure(over_limit(path, text.size(), max_bytes, kind) + " (read so far)");
   }
   if (in.bad()) return Result::failure(path + ": read error");

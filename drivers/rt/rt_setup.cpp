@@ -1,6 +1,7 @@
 #include "drivers/rt/rt_setup.hpp"
 
 #include <alloca.h>
+#include <malloc.h>
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
@@ -30,7 +31,11 @@ RtSetupEntry lock_memory() noexcept {
 }
 
 // Not inlined, so the block really is carved from this frame and released on return; the
-// pages stay mapped (and, after mlockall, locked) for the ticks that follow.
+// pages stay mapped (and, after mlockall, locked) for the ticks that follow. The firmware's one
+// frame of a size chosen at run time (-Wstack-usage would refuse it): start-up only, capped at
+// kMaxPrefaultBytes and at the stack's own limit.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wstack-usage="
 [[gnu::noinline]] RtSetupEntry prefault_stack(std::size_t bytes) noexcept {
   if (bytes > kMaxPrefaultBytes) return {RtStep::prefault_stack, RtOutcome::failed, E2BIG};
   rlimit limit{};
@@ -43,6 +48,7 @@ RtSetupEntry lock_memory() noexcept {
   block[bytes - 1] = 0;
   return {RtStep::prefault_stack, RtOutcome::done, 0};
 }
+#pragma GCC diagnostic pop
 
 RtSetupEntry fifo_priority(int priority) noexcept {
   sched_param param{};
@@ -96,5 +102,7 @@ const char* error_text(const RtSetupEntry& entry) noexcept {
   const char* text = strerrordesc_np(entry.error_number);  // glibc >= 2.32; thread-safe, static text
   return text != nullptr ? text : "unknown error";
 }
+
+std::size_t heap_in_use_bytes() noexcept { return mallinfo2().uordblks; }
 
 }  // namespace erm::drivers

@@ -46,6 +46,11 @@ using RtSetupReport = base::FixedVector<RtSetupEntry, 4>;
 // Runs the requested steps in the order above; skipped steps have no entry.
 RtSetupReport apply_rt_setup(const RtSetupConfig& config) noexcept;
 
+// Bytes of heap the process holds now (glibc's mallinfo2: in use, not merely mapped). The
+// firmware allocates only at start-up, so the differences across its start-up steps are its
+// arenas by owner (erm-ecu --check --json).
+std::size_t heap_in_use_bytes() noexcept;
+
 const char* to_string(RtStep step) noexcept;
 const char* to_string(RtOutcome outcome) noexcept;
 // The errno's description ("Operation not permitted"), "" when done.

@@ -14,25 +14,23 @@
 namespace erm::ecu {
 namespace {
 
-// One row of the table. `set` throws std::invalid_argument with the problem ("must be in
-// [1, 64], got 80"); the caller adds where and which parameter.
+// One row of the table. `set` returns the problem ("must be in [1, 64], got 80"), or "" when
+// the value was taken; the caller adds where and which parameter.
 struct Parameter {
   const char* name;
   const char* unit;
   const char* meaning;
   std::string range;
-  std::function<void(EcuConfig&, std::string_view)> set;
+  std::function<std::string(EcuConfig&, std::string_view)> set;
   std::function<std::string(const EcuConfig&)> get;
 };
 
 std::string quoted(std::string_view text) { return base::quote(text); }  // escaped, cut at 80 characters
 
-double parse_number(std::string_view text) {
-  double value = 0.0;
+// False unless the whole text is one finite number.
+bool parse_number(std::string_view text, double& value) {
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(value))
-    throw std::invalid_argument("expected a number, got " + quoted(text));
-  return value;
+  return ec == std::errc() && end == text.data() + text.size() && std::isfinite(value);
 }
 
 using base::format_number;
@@ -44,20 +42,23 @@ Parameter number(const char* name, const char* unit, double min, double max, con
                  T& (*field)(EcuConfig&)) {
   const bool integral = std::is_integral_v<T>;
   return {name, unit, meaning, range_text(min, max) + (integral ? " integer" : ""),
-          [=](EcuConfig& c, std::string_view text) {
-            const double value = parse_number(text);
-            if (integral && value != std::floor(value)) throw std::invalid_argument("expected an integer, got " + quoted(text));
-            if (value < min || value > max) throw std::invalid_argument("must be in " + range_text(min, max) + ", got " + quoted(text));
+          [=](EcuConfig& c, std::string_view text) -> std::string {
+            double value = 0.0;
+            if (!parse_number(text, value)) return "expected a number, got " + quoted(text);
+            if (integral && value != std::floor(value)) return "expected an integer, got " + quoted(text);
+            if (value < min || value > max) return "must be in " + range_text(min, max) + ", got " + quoted(text);
             field(c) = static_cast<T>(value);
+            return {};
           },
           [=](const EcuConfig& c) { return format_number(static_cast<double>(field(const_cast<EcuConfig&>(c)))); }};
 }
 
 Parameter flag(const char* name, const char* meaning, bool& (*field)(EcuConfig&)) {
   return {name, "", meaning, "true|false",
-          [=](EcuConfig& c, std::string_view text) {
-            if (text != "true" && text != "false") throw std::invalid_argument("expected true or false, got " + quoted(text));
+          [=](EcuConfig& c, std::string_view text) -> std::string {
+            if (text != "true" && text != "false") return "expected true or false, got " + quoted(text);
             field(c) = text == "true";
+            return {};
           },
           [=](const EcuConfig& c) -> std::string { return field(const_cast<EcuConfig&>(c)) ? "true" : "false"; }};
 }
@@ -69,13 +70,13 @@ Parameter choice(const char* name, const char* meaning, std::vector<std::string>
   std::string range;
   for (const auto& w : words) range += (range.empty() ? "" : "|") + w;
   return {name, "", meaning, range,
-          [=](EcuConfig& c, std::string_view text) {
+          [=](EcuConfig& c, std::string_view text) -> std::string {
             for (std::size_t i = 0; i < words.size(); ++i)
               if (words[i] == text) {
                 field(c) = values[i];
-                return;
+                return {};
               }
-            throw std::invalid_argument("expected one of " + range + ", got " + quoted(text));
+            return "expected one of " + range + ", got " + quoted(text);
           },
           [=](const EcuConfig& c) {
             for (std::size_t i = 0; i < words.size(); ++i)
@@ -88,10 +89,10 @@ Parameter choice(const char* name, const char* meaning, std::vector<std::string>
 Parameter responder_choice() {
   const std::string range = bo::responder_registry().names("|");
   return {"response.responder", "", "who answers an emergency", range,
-          [=](EcuConfig& c, std::string_view text) {
-            if (bo::responder_registry().find(text) == nullptr)
-              throw std::invalid_argument("expected one of " + range + ", got " + quoted(text));
+          [=](EcuConfig& c, std::string_view text) -> std::string {
+            if (bo::responder_registry().find(text) == nullptr) return "expected one of " + range + ", got " + quoted(text);
             c.responder = text;
+            return {};
           },
           [](const EcuConfig& c) { return c.responder; }};
 }
@@ -102,9 +103,10 @@ const std::vector<Parameter>& table() {
   // clang-format off
   static const std::vector<Parameter> parameters = {
       {"model.path", "", "the VAE: .ermq = int8 (the default), .safetensors = float", "file",
-       [](EcuConfig& c, std::string_view t) {
-         if (t.empty()) throw std::invalid_argument("expected a file name");
+       [](EcuConfig& c, std::string_view t) -> std::string {
+         if (t.empty()) return "expected a file name";
          c.model_path = t;
+         return {};
        },
        [](const EcuConfig& c) { return c.model_path; }},
       number("detector.ule", "e_t", 0.0, 12288.0, "ULe: the threshold on the extrapolated e_t (summed squared error on [0, 1]; 0 = unset)",
@@ -174,22 +176,18 @@ std::string_view trim(std::string_view s) {
 
 }  // namespace
 
-void set_parameter(EcuConfig& config, std::string_view name, std::string_view value, const std::string& where) {
+std::string set_parameter(EcuConfig& config, std::string_view name, std::string_view value, const std::string& where) {
   for (const Parameter& p : table()) {
     if (name != p.name) continue;
-    try {
-      p.set(config, value);
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(where + ": " + std::string(name) + ": " + e.what());
-    }
+    if (std::string problem = p.set(config, value); !problem.empty()) return where + ": " + std::string(name) + ": " + problem;
     // The GP's length-scale is one number for both action components.
     config.bo.gp.kernel.length_scales[1] = config.bo.gp.kernel.length_scales[0];
-    return;
+    return {};
   }
-  throw ConfigError(where + ": unknown parameter " + quoted(name) + " (erm-ecu --print-config lists them)");
+  return where + ": unknown parameter " + quoted(name) + " (erm-ecu --print-config lists them)";
 }
 
-void apply_config_text(EcuConfig& config, std::string_view text, const std::string& source) {
+std::string apply_config_text(EcuConfig& config, std::string_view text, const std::string& source) {
   text = drivers::without_bom(text);  // else the first name reads "\u{feff}detector.ule"
   std::set<std::string, std::less<>> seen;
   std::size_t line_number = 0;
@@ -202,20 +200,21 @@ void apply_config_text(EcuConfig& config, std::string_view text, const std::stri
     if (line.empty()) continue;
     const std::string where = source + ":" + std::to_string(line_number);
     const auto equals = line.find('=');
-    if (equals == std::string_view::npos) throw ConfigError(where + ": expected 'name = value', got " + quoted(line));
+    if (equals == std::string_view::npos) return where + ": expected 'name = value', got " + quoted(line);
     const std::string_view name = trim(line.substr(0, equals));
-    if (!seen.insert(std::string(name)).second) throw ConfigError(where + ": " + base::echo(name) + ": given twice");
-    set_parameter(config, name, trim(line.substr(equals + 1)), where);
+    if (!seen.insert(std::string(name)).second) return where + ": " + base::echo(name) + ": given twice";
+    if (std::string problem = set_parameter(config, name, trim(line.substr(equals + 1)), where); !problem.empty()) return problem;
   }
+  return {};
 }
 
-void apply_config_file(EcuConfig& config, const std::string& path) {
+std::string apply_config_file(EcuConfig& config, const std::string& path) {
   const auto text = drivers::read_input_file(path, kMaxConfigFileBytes, "a configuration file");
-  if (!text.ok()) throw ConfigError(text.error());
-  apply_config_text(config, text.value(), path);
+  if (!text.ok()) return text.error();
+  return apply_config_text(config, text.value(), path);
 }
 
-void apply_assignments(EcuConfig& config, std::string_view list, const std::string& source) {
+std::string apply_assignments(EcuConfig& config, std::string_view list, const std::string& source) {
   std::set<std::string, std::less<>> seen;
   while (!list.empty()) {
     const auto comma = list.find(',');
@@ -223,25 +222,25 @@ void apply_assignments(EcuConfig& config, std::string_view list, const std::stri
     list = comma == std::string_view::npos ? std::string_view{} : list.substr(comma + 1);
     if (item.empty()) continue;
     const auto equals = item.find('=');
-    if (equals == std::string_view::npos) throw ConfigError(source + ": expected NAME=VALUE, got " + quoted(item));
+    if (equals == std::string_view::npos) return source + ": expected NAME=VALUE, got " + quoted(item);
     const std::string_view name = trim(item.substr(0, equals));
-    if (!seen.insert(std::string(name)).second) throw ConfigError(source + ": " + base::echo(name) + ": given twice");
-    set_parameter(config, name, trim(item.substr(equals + 1)), source);
+    if (!seen.insert(std::string(name)).second) return source + ": " + base::echo(name) + ": given twice";
+    if (std::string problem = set_parameter(config, name, trim(item.substr(equals + 1)), source); !problem.empty()) return problem;
   }
+  return {};
 }
 
-void validate(const EcuConfig& config) {
+std::string validate(const EcuConfig& config) {
   if (!(config.supervisor.detector.ule > 0.0))
-    throw ConfigError("detector.ule: not set (the calibrated ULe of the place, e.g. runtime/models/vae.thresholds.json)");
+    return "detector.ule: not set (the calibrated ULe of the place, e.g. runtime/models/vae.thresholds.json)";
   if (config.supervisor.detector.confirm_steps > config.supervisor.detector.horizon_steps)
-    throw ConfigError("detector.confirm: must be <= detector.horizon (" +
-                      std::to_string(config.supervisor.detector.horizon_steps) + "), got " +
-                      std::to_string(config.supervisor.detector.confirm_steps));
-  if (const char* problem = executive::validate(config.supervisor); *problem != '\0')
-    throw ConfigError(std::string("supervisor: ") + problem);
+    return "detector.confirm: must be <= detector.horizon (" + std::to_string(config.supervisor.detector.horizon_steps) +
+           "), got " + std::to_string(config.supervisor.detector.confirm_steps);
+  if (const char* problem = executive::validate(config.supervisor); *problem != '\0') return std::string("supervisor: ") + problem;
   bo::ResponderConfig responder = config.bo;
   responder.response_steps = config.supervisor.response_steps;
-  if (const char* problem = bo::validate(responder); *problem != '\0') throw ConfigError(std::string("response: ") + problem);
+  if (const char* problem = bo::validate(responder); *problem != '\0') return std::string("response: ") + problem;
+  return {};
 }
 
 std::string describe_parameters(const EcuConfig& config) {

@@ -11,7 +11,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 
@@ -41,27 +40,26 @@ struct EcuConfig {
   int cpu = -1;           // -1: not pinned
 };
 
-// "FILE:LINE: name: problem" (or "--set: name: problem").
-struct ConfigError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+// Each function below returns the first problem as one line, "FILE:LINE: name: problem" (or
+// "--set: name: problem"), or "" when everything was applied. The firmware is built without
+// exceptions: errors are values here as on the tick path.
 
-// Sets one parameter from its text; `where` prefixes the error ("erm-ecu.conf:7").
-void set_parameter(EcuConfig& config, std::string_view name, std::string_view value, const std::string& where);
+// Sets one parameter from its text; `where` prefixes the problem ("erm-ecu.conf:7").
+[[nodiscard]] std::string set_parameter(EcuConfig& config, std::string_view name, std::string_view value, const std::string& where);
 
 // Applies every `name = value` line of `text` (# starts a comment; blank lines are ignored;
-// a parameter given twice is an error). `source` names the text in errors.
-void apply_config_text(EcuConfig& config, std::string_view text, const std::string& source);
+// a parameter given twice is an error). `source` names the text in problems.
+[[nodiscard]] std::string apply_config_text(EcuConfig& config, std::string_view text, const std::string& source);
 // The file (at most kMaxConfigFileBytes; a directory or a device refused by name), as above.
-void apply_config_file(EcuConfig& config, const std::string& path);
+[[nodiscard]] std::string apply_config_file(EcuConfig& config, const std::string& path);
 inline constexpr std::uint64_t kMaxConfigFileBytes = 1ull << 20;
 
 // Comma-separated NAME=VALUE items (erm-ecu's --set), a name given twice refused as in the file.
-void apply_assignments(EcuConfig& config, std::string_view list, const std::string& source);
+[[nodiscard]] std::string apply_assignments(EcuConfig& config, std::string_view list, const std::string& source);
 
 // Cross-field checks (the supervisor's and the responder's own validation, response length),
-// after every source has been applied. Throws ConfigError naming the parameter.
-void validate(const EcuConfig& config);
+// after every source has been applied. The problem names the parameter.
+[[nodiscard]] std::string validate(const EcuConfig& config);
 
 // The table: one line per parameter with its current value, range or choices, unit, meaning.
 std::string describe_parameters(const EcuConfig& config);

@@ -12,7 +12,6 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
-#include <exception>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,6 +22,7 @@
 #include "drivers/can_log/candump_log.hpp"
 #include "drivers/can_loopback/loopback_can_bus.hpp"
 #include "drivers/clock/posix_clock.hpp"
+#include "drivers/rt/rt_setup.hpp"
 #include "drivers/socketcan/socketcan_port.hpp"
 #include "runtime/codec/messages.hpp"
 #include "runtime/ecu/ecu.hpp"
@@ -39,7 +39,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: erm-ecu [--config FILE] [--set NAME=VALUE,...] --can IFACE --camera shm:NAME\n"
     "               [--lockstep] [--ticks N] [--log FILE] [--json]\n"
-    "       erm-ecu [--config FILE] [--set NAME=VALUE,...] (--check | --print-config)\n"
+    "       erm-ecu [--config FILE] [--set NAME=VALUE,...] (--check [--json] | --print-config)\n"
     "\n"
     "The firmware: the 20 Hz supervisor (camera -> int8 VAE -> e_t -> detector -> responder or\n"
     "policy -> actuator command) on a SocketCAN interface and the shared-memory camera.\n"
@@ -49,7 +49,7 @@ constexpr const char* kUsage =
     "  --set NAME=VALUE,... parameters over the file's, comma-separated\n"
     "  --print-config       print the parameter table with the values in effect, and exit\n"
     "  --check              the whole start-up (configuration, model, responder, supervisor) on\n"
-    "                       unconnected ports; report and exit\n"
+    "                       unconnected ports; report (with --json: the heap each step took) and exit\n"
     "  --can IFACE          the CAN interface (can0; vcan0 beside erm-sim serve)\n"
     "  --camera shm:NAME    the shared-memory camera channel (erm-sim serve writes it)\n"
     "  --lockstep           tick when the vehicle's tick is complete, on its time line (the\n"
@@ -223,6 +223,48 @@ void print_summary(const Options& options, std::uint64_t ticks, const ecu::Ecu& 
               u(log ? log->recorded() : 0), u(log ? log->dropped() : 0));
 }
 
+// The heap taken by each start-up step (bytes): the firmware's arenas by owner.
+struct StartupMemory {
+  std::size_t model = 0;      // the int8 VAE: weights, requantisation tables, activation buffers
+  std::size_t responder = 0;  // the responder (GP-UCB: its GP, candidate sets, fit workspace)
+  std::size_t ports = 0;      // --check's in-process bus and camera (erm-ecu proper: the socket's, the shm mapping's)
+  std::size_t node = 0;       // ecu::Ecu: the supervisor (detector window, telemetry and transition rings), the frame
+  std::size_t total = 0;      // everything in use after start-up, the C++ runtime's own included
+};
+
+// `text` as a JSON string: quotes, backslashes and control characters escaped.
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\u%04x", static_cast<unsigned>(c));
+      out += escaped;
+    } else {
+      out += c;
+    }
+  }
+  return out + '"';
+}
+
+void print_check(const Options& options, const ecu::EcuConfig& config, const StartupMemory& memory) {
+  using u = unsigned long long;
+  if (!options.json) {
+    std::printf("erm-ecu: start-up complete: model %s (int8), responder %s, ULe %g, period %lld ms, heap %llu bytes\n",
+                config.model_path.c_str(), config.responder.c_str(), config.supervisor.detector.ule,
+                static_cast<long long>(config.period_ms), u(memory.total));
+    return;
+  }
+  std::printf("{\"startup\": \"complete\", \"model_path\": %s, \"responder\": %s, \"ule\": %.17g, \"period_ms\": %lld,\n",
+              json_string(config.model_path).c_str(), json_string(config.responder).c_str(), config.supervisor.detector.ule,
+              static_cast<long long>(config.period_ms));
+  std::printf(" \"heap_model_bytes\": %llu, \"heap_responder_bytes\": %llu, \"heap_ports_bytes\": %llu,"
+              " \"heap_node_bytes\": %llu, \"heap_in_use_bytes\": %llu, \"sizeof_ecu_bytes\": %llu}\n",
+              u(memory.model), u(memory.responder), u(memory.ports), u(memory.node), u(memory.total),
+              u(sizeof(ecu::Ecu)));
+}
+
 int fail(const std::string& message) {
   std::fprintf(stderr, "erm-ecu: %s\n", message.c_str());
   return kFailure;
@@ -230,32 +272,46 @@ int fail(const std::string& message) {
 
 int run(const Options& options) {
   ecu::EcuConfig config;
-  if (options.config) ecu::apply_config_file(config, options.config);
-  if (options.set) ecu::apply_assignments(config, options.set, "--set");
+  if (options.config)
+    if (std::string problem = ecu::apply_config_file(config, options.config); !problem.empty()) return fail(problem);
+  if (options.set)
+    if (std::string problem = ecu::apply_assignments(config, options.set, "--set"); !problem.empty()) return fail(problem);
   if (options.print_config) {
     std::fputs(ecu::describe_parameters(config).c_str(), stdout);
     return 0;
   }
-  ecu::validate(config);
+  if (std::string problem = ecu::validate(config); !problem.empty()) return fail(problem);
   if (!options.check && (!options.can || !options.camera))
     return usage_error("--can IFACE and --camera shm:NAME name the vehicle's ports", "(or --check)");
   if (options.camera && std::strncmp(options.camera, "shm:", 4) != 0)
     return usage_error("--camera: expected shm:NAME, got", options.camera);
 
-  // Start-up: everything allocated here, nothing per tick.
+  // Start-up: everything allocated here, nothing per tick. The heap each step takes is its
+  // owner's arena (reported by --check).
+  StartupMemory memory;
+  std::size_t heap = drivers::heap_in_use_bytes();
+  const auto taken = [&heap] {
+    const std::size_t now = drivers::heap_in_use_bytes();
+    const std::size_t step = now - heap;
+    heap = now;
+    return step;
+  };
   auto model = ecu::load_int8_observation_model(config.model_path);
   if (!model.ok()) return fail(model.error());
+  memory.model = taken();
   auto responder = ecu::make_configured_responder(config);
   if (!responder.ok()) return fail(responder.error());
+  memory.responder = taken();
   drivers::PosixClock clock;
   if (options.check) {
-    drivers::LoopbackCanBus bus(clock);
+    auto bus = std::make_unique<drivers::LoopbackCanBus>(clock);  // its queues: too big for a stack frame
     auto camera = std::make_unique<drivers::FrameMailbox>();
-    auto node = std::make_unique<ecu::Ecu>(*model.value(), *responder.value(), *camera, bus.node_a(), clock, &clock);
+    memory.ports = taken();
+    auto node = std::make_unique<ecu::Ecu>(*model.value(), *responder.value(), *camera, bus->node_a(), clock, &clock);
     if (node->configure(config.supervisor) != base::Status::ok) return fail("supervisor: configuration refused");
-    std::printf("erm-ecu: start-up complete: model %s (int8), responder %s, ULe %g, period %lld ms\n",
-                config.model_path.c_str(), config.responder.c_str(), config.supervisor.detector.ule,
-                static_cast<long long>(config.period_ms));
+    memory.node = taken();
+    memory.total = heap;
+    print_check(options, config, memory);
     return 0;
   }
 
@@ -316,10 +372,5 @@ int run(const Options& options) {
 int main(int argc, char** argv) {
   erm::Options options;
   if (const int parsed = erm::parse(argc, argv, options); parsed != 0) return parsed < 0 ? 0 : parsed;
-  try {
-    return erm::run(options);
-  } catch (const std::exception& e) {  // the configuration's errors (ecu::ConfigError), start-up only
-    std::fprintf(stderr, "erm-ecu: %s\n", e.what());
-    return erm::kFailure;
-  }
+  return erm::run(options);
 }

@@ -1,10 +1,12 @@
 # erm-bench: the timing benchmarks, one subcommand each. Links the allocation counter so that
 # benchmarks can report allocations per operation.
+find_package(Threads REQUIRED)
 add_executable(erm-bench main.cpp report.cpp bench_detect.cpp bench_bo.cpp bench_sim.cpp bench_vae.cpp bench_tick.cpp)
 erm_target_defaults(erm-bench)
 # The VAE baseline GEMM must use the same SIMD as the VAE it is compared with.
 erm_host_simd(erm-bench)
-target_link_libraries(erm-bench PRIVATE erm_cli erm_alloc_counter erm_detection erm_bo erm_acquisition_reference erm_episode erm_render erm_vae erm_int8 erm_int8_quantizer erm_executive Eigen3::Eigen)
+target_link_libraries(erm-bench PRIVATE erm_cli erm_alloc_counter erm_detection erm_bo erm_acquisition_reference erm_episode erm_render erm_vae erm_int8 erm_int8_quantizer erm_executive erm_ecu
+  erm_can_loopback erm_camera_drivers erm_clock_drivers erm_codec Eigen3::Eigen Threads::Threads)
 
 # bench-smoke: each benchmark runs briefly and must produce its JSON (no timing is asserted).
 add_test(NAME bench_smoke_detect COMMAND erm-bench detect --samples 200 --json)

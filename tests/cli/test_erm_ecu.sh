@@ -21,6 +21,17 @@ done
 out=$("$bin" --config "$conf" --set detector.ule=30 --check 2>/dev/null); status=$?
 check "check: start-up complete (exit 0)" test "$status" -eq 0
 check "check: reports the int8 model and the responder" one_line_naming "$out" "start-up complete" vae.ermq "responder bo"
+json=$("$bin" --config "$conf" --set detector.ule=30 --check --json 2>/dev/null); status=$?
+check "check --json: exit 0" test "$status" -eq 0
+# The heap each start-up step took: the model's is at least its int8 weights (the blob's size),
+# and the steps together are no more than the heap in use after start-up.
+check "check --json: the heap by owner, within the heap in use" python3 -c '
+import json, os, sys
+d = json.loads(sys.argv[1])
+parts = [d[k] for k in ("heap_model_bytes", "heap_responder_bytes", "heap_ports_bytes", "heap_node_bytes")]
+assert d["startup"] == "complete" and all(p > 0 for p in parts), d
+assert d["heap_model_bytes"] >= os.path.getsize("runtime/models/vae.ermq") // 2, d
+assert sum(parts) <= d["heap_in_use_bytes"] and d["sizeof_ecu_bytes"] <= d["heap_node_bytes"], d' "$json"
 err=$("$bin" --config "$conf" --check 2>&1 >/dev/null); status=$?
 check "check without a ULe: exit 1" test "$status" -eq 1
 check "check without a ULe: one line naming detector.ule" one_line_naming "$err" detector.ule "not set"

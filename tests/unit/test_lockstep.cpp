@@ -53,7 +53,7 @@ executive::ObservationModel& shipped_model() {
 ecu::EcuConfig config_for(const sim::Scenario& s) {
   ecu::EcuConfig config;
   config.supervisor.detector.ule = sim::read_threshold(ERM_THRESHOLDS_PATH, s.location);
-  ecu::validate(config);
+  REQUIRE(ecu::validate(config).empty());
   return config;
 }
 

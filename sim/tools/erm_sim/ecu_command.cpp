@@ -14,6 +14,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <vector>
 
 #include "drivers/camera/frame_mailbox.hpp"
@@ -141,8 +142,12 @@ int ecu_command(int argc, const char* const* argv) {
   if (!args.parse(argc, argv, 2)) return 0;
 
   ecu::EcuConfig config;
-  if (args.given("config")) ecu::apply_config_file(config, args.get("config"));
-  if (args.given("set")) ecu::apply_assignments(config, args.get("set"), "--set");
+  // The firmware's configuration reports a problem as a value; here it ends the tool (exit 1).
+  const auto check = [](const std::string& problem) {
+    if (!problem.empty()) throw std::runtime_error(problem);
+  };
+  if (args.given("config")) check(ecu::apply_config_file(config, args.get("config")));
+  if (args.given("set")) check(ecu::apply_assignments(config, args.get("set"), "--set"));
   const auto test = sim::test_at_speed_kmh(args.get_double("speed"));
   if (!test) throw cli::UsageError("--speed: must be 20 (Test 1) or 30 (Test 2), got " + cli::quote(args.get("speed")));
   const double speed_kmh = sim::target_speed_kmh(*test);
@@ -160,7 +165,7 @@ int ecu_command(int argc, const char* const* argv) {
     std::cout << ecu::describe_parameters(config);
     return 0;
   }
-  ecu::validate(config);
+  check(ecu::validate(config));
   Outputs outputs;
   open_outputs(outputs, args);
   ecu::apply_rt_setup(config, "erm-sim ecu");
