@@ -4,8 +4,8 @@
 // The column sums lead the packed buffer.
 //
 //   neon           vmull_s8 (int8 x int8 -> int16, exact: |product| <= 16,384) and vpadalq_s16
-//                  (pairwise into int32); plain [cols][depth] weights; one dot product per
-//                  (row, col), summed across lanes at the end.
+//                  (pairwise into int32); plain [cols][depth] weights; blocks of 2 rows x 4
+//                  columns of dot products, each summed across lanes at the end.
 //   neon-dotprod   sdot (ARMv8.2 dot product: 4 int8 products into an int32 lane): weights
 //                  packed in panels of 4 columns, each depth quad of a panel one 16-byte vector
 //                  ([col][k % 4]), so vdotq_laneq_s32 with one 4-byte activation quad updates 4
@@ -53,28 +53,69 @@ void plain_pack(const std::int8_t* b, int cols, int depth, std::int8_t* out) noe
   std::memcpy(out + sums_bytes(cols), b, static_cast<std::size_t>(cols) * static_cast<std::size_t>(depth));
 }
 
-void neon_gemm(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed, int rows, int cols, int depth,
-               std::int32_t* d, std::size_t ldd) noexcept {
-  const std::int8_t* b = packed + sums_bytes(cols);
+// Rows x Cols dot products at once: each activation vector loaded (and shifted) once serves
+// Cols weight columns, each weight vector Rows activation rows, and four columns' sums are
+// reduced and stored together. One product at a time took 35.4 M instructions per monitoring
+// tick on an A53 (qemu plugin, docs/ecu.md); 2 x 4 blocks take 20.3 M. The depth's remainder
+// (a multiple of 4 below 16) by scalars. Exact: each int16 holds one product.
+template <int Rows, int Cols>
+void neon_block(const std::uint8_t* a, std::size_t lda, const std::int8_t* b, std::size_t depth, const std::int8_t* packed,
+                int col, std::int32_t* d, std::size_t ldd) noexcept {
   const uint8x16_t flip = vdupq_n_u8(0x80);
-  const auto depth_n = static_cast<std::size_t>(depth);
-  for (int p = 0; p < rows; ++p) {
-    const std::uint8_t* ap = a + static_cast<std::size_t>(p) * lda;
-    for (int c = 0; c < cols; ++c) {
-      const std::int8_t* bc = b + static_cast<std::size_t>(c) * depth_n;
-      int32x4_t acc = vdupq_n_s32(0);
-      std::size_t k = 0;
-      for (; k + 16 <= depth_n; k += 16) {
-        const int8x16_t x = vreinterpretq_s8_u8(veorq_u8(vld1q_u8(ap + k), flip));
-        const int8x16_t w = vld1q_s8(bc + k);
-        acc = vpadalq_s16(acc, vmull_s8(vget_low_s8(x), vget_low_s8(w)));
-        acc = vpadalq_s16(acc, vmull_s8(vget_high_s8(x), vget_high_s8(w)));
+  int32x4_t acc[Rows][Cols];
+  for (int r = 0; r < Rows; ++r)
+    for (int c = 0; c < Cols; ++c) acc[r][c] = vdupq_n_s32(0);
+  std::size_t k = 0;
+  for (; k + 16 <= depth; k += 16) {
+    int8x16_t x[Rows];
+    for (int r = 0; r < Rows; ++r) x[r] = vreinterpretq_s8_u8(veorq_u8(vld1q_u8(a + static_cast<std::size_t>(r) * lda + k), flip));
+    for (int c = 0; c < Cols; ++c) {
+      const int8x16_t w = vld1q_s8(b + static_cast<std::size_t>(c) * depth + k);
+      for (int r = 0; r < Rows; ++r) {
+        acc[r][c] = vpadalq_s16(acc[r][c], vmull_s8(vget_low_s8(x[r]), vget_low_s8(w)));
+        acc[r][c] = vpadalq_s16(acc[r][c], vmull_high_s8(x[r], w));
       }
-      std::int32_t sum = vaddvq_s32(acc);
-      for (; k < depth_n; ++k) sum += (static_cast<std::int32_t>(ap[k]) - 128) * bc[k];
-      d[static_cast<std::size_t>(p) * ldd + static_cast<std::size_t>(c)] = sum + 128 * column_sum(packed, c);
     }
   }
+  for (int r = 0; r < Rows; ++r) {
+    std::int32_t* dr = d + static_cast<std::size_t>(r) * ldd;
+    if constexpr (Cols == 4) {
+      if (k == depth) {  // no scalar remainder (the VAE's case): four sums at once, plus 128 x the column sums
+        const int32x4_t sums = vpaddq_s32(vpaddq_s32(acc[r][0], acc[r][1]), vpaddq_s32(acc[r][2], acc[r][3]));
+        const int32x4_t offsets = vreinterpretq_s32_s8(vld1q_s8(packed + static_cast<std::size_t>(col) * sizeof(std::int32_t)));
+        vst1q_s32(dr, vaddq_s32(sums, vshlq_n_s32(offsets, 7)));
+        continue;
+      }
+    }
+    for (int c = 0; c < Cols; ++c) {
+      const std::uint8_t* ar = a + static_cast<std::size_t>(r) * lda;
+      const std::int8_t* bc = b + static_cast<std::size_t>(c) * depth;
+      std::int32_t sum = vaddvq_s32(acc[r][c]);
+      for (std::size_t kk = k; kk < depth; ++kk) sum += (static_cast<std::int32_t>(ar[kk]) - 128) * bc[kk];
+      dr[c] = sum + 128 * column_sum(packed, col + c);
+    }
+  }
+}
+
+// Blocks of 2 rows x 4 columns; the last row and the last columns in smaller blocks.
+template <int Rows>
+void neon_rows(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed, int cols, std::size_t depth,
+               std::int32_t* d, std::size_t ldd) noexcept {
+  const std::int8_t* b = packed + sums_bytes(cols);
+  int c = 0;
+  for (; c + 4 <= cols; c += 4)
+    neon_block<Rows, 4>(a, lda, b + static_cast<std::size_t>(c) * depth, depth, packed, c, d + c, ldd);
+  for (; c < cols; ++c)
+    neon_block<Rows, 1>(a, lda, b + static_cast<std::size_t>(c) * depth, depth, packed, c, d + c, ldd);
+}
+
+void neon_gemm(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed, int rows, int cols, int depth,
+               std::int32_t* d, std::size_t ldd) noexcept {
+  const auto depth_n = static_cast<std::size_t>(depth);
+  int p = 0;
+  for (; p + 2 <= rows; p += 2)
+    neon_rows<2>(a + static_cast<std::size_t>(p) * lda, lda, packed, cols, depth_n, d + static_cast<std::size_t>(p) * ldd, ldd);
+  if (p < rows) neon_rows<1>(a + static_cast<std::size_t>(p) * lda, lda, packed, cols, depth_n, d + static_cast<std::size_t>(p) * ldd, ldd);
 }
 
 // ---- neon-dotprod: sdot ----
