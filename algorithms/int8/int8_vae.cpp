@@ -52,6 +52,12 @@ Int8Vae::Int8Vae(const Int8Model& model, KernelIsa isa) : model_(model), kernel_
     at += kLayers[l].output_count();
   }
   for (std::size_t l = 0; l < kLayerCount; ++l) prepare(l);
+  // What the ticks read is now packed: the vectors are cut to size (grown layer by layer they
+  // held 8 MB for 4.3 MB; shrink_to_fit does nothing without exceptions) and the layers' own
+  // weights released (another 4.3 MB). The firmware's heap: erm-ecu --check --json.
+  std::vector<std::int8_t>(weights_.begin(), weights_.end()).swap(weights_);
+  std::vector<std::int32_t>(biases_.begin(), biases_.end()).swap(biases_);
+  for (Int8Layer& layer : model_.layers) std::vector<std::int8_t>().swap(layer.weights);
 }
 
 void Int8Vae::prepare(std::size_t layer) {

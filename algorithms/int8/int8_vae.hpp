@@ -71,7 +71,6 @@ class Int8Vae {
   std::array<float, vae::kLatentSize> mu() const noexcept;
   // A layer's last output as stored (uint8 = int8 + 128, HWC), for accuracy reports.
   std::span<const std::uint8_t> layer_output(std::size_t layer) const noexcept;
-  const Int8Model& model() const noexcept { return model_; }
 
  private:
   struct Prepared {
@@ -89,7 +88,7 @@ class Int8Vae {
   void run_deconv(std::size_t layer, const std::uint8_t* in, std::uint8_t* out) noexcept;
   void requantize_row(std::size_t layer, std::size_t channel_count, const std::int32_t* acc, std::uint8_t* out) noexcept;
 
-  Int8Model model_;
+  Int8Model model_;  // its quantisation parameters; the weights are released once packed
   const GemmKernel* kernel_;
   std::array<Prepared, kLayerCount> prepared_{};
   std::array<std::size_t, kLayerCount + 1> activation_offset_{};  // [0]: the input

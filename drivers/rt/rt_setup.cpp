@@ -103,6 +103,9 @@ const char* error_text(const RtSetupEntry& entry) noexcept {
   return text != nullptr ? text : "unknown error";
 }
 
-std::size_t heap_in_use_bytes() noexcept { return mallinfo2().uordblks; }
+std::size_t heap_in_use_bytes() noexcept {
+  const struct mallinfo2 info = mallinfo2();
+  return info.uordblks + info.hblkhd;  // chunks in the heap, and large ones mapped on their own
+}
 
 }  // namespace erm::drivers
