@@ -4,7 +4,7 @@
 Reads <build>/firmware_image.txt (the targets of erm-ecu's image, written at configure time by
 toolchain/cmake/ErmFirmwareImage.cmake) and <build>/compile_commands.json, and checks that
   1. every target of the image has compile commands, and each carries -fno-exceptions,
-     -fno-rtti and -Wstack-usage=;
+     -fno-rtti and -Wstack-usage= (a sanitizer tree: -fno-exceptions only);
   2. those flags bite: one of the image's own commands, pointed at a fixture that throws (or
      uses dynamic_cast), fails with the compiler's complaint, while a plain fixture compiles.
 So a tick-path file that needs exceptions cannot build, and a target that slips out of the
@@ -19,7 +19,9 @@ import subprocess
 import sys
 import tempfile
 
-REQUIRED = ("-fno-exceptions", "-fno-rtti")
+REQUIRED = ("-fno-exceptions", "-fno-rtti", "-Wstack-usage=")
+# Sanitizer trees keep RTTI (UBSan's vptr check needs it) and leave the frame bound out.
+REQUIRED_SANITIZED = ("-fno-exceptions",)
 failures = []
 
 
@@ -53,6 +55,7 @@ def main():
         commands = json.load(f)
     check("the image names erm-ecu and its libraries", "erm-ecu" in image and len(image) > 10, str(image))
 
+    sanitized = any("-fsanitize=" in entry["command"] for entry in commands)
     by_target = {}
     for entry in commands:
         match = re.search(r"CMakeFiles/([^/]+)\.dir/", entry["command"])
@@ -63,9 +66,8 @@ def main():
         check(f"{target}: compiled", bool(entries), "no compile command")
         for entry in entries:
             words = shlex.split(entry["command"])
-            missing = [flag for flag in REQUIRED if flag not in words]
-            if not any(w.startswith("-Wstack-usage=") for w in words):
-                missing.append("-Wstack-usage=")
+            missing = [flag for flag in (REQUIRED_SANITIZED if sanitized else REQUIRED)
+                       if not any(w.startswith(flag) for w in words)]
             if missing:
                 check(f"{os.path.relpath(entry['file'])}: firmware flags", False, "missing " + " ".join(missing))
     check("every compile command of the image carries the firmware flags",
@@ -78,9 +80,10 @@ def main():
     status, err = compile_with(entry["command"], os.path.join(fixtures, "needs_exceptions.cpp"), entry["directory"])
     check("a file that throws does not compile in the image", status != 0 and "exception handling disabled" in err,
           f"status {status}: {err.strip()[:300]}")
-    status, err = compile_with(entry["command"], os.path.join(fixtures, "needs_rtti.cpp"), entry["directory"])
-    check("a file that uses dynamic_cast does not compile in the image", status != 0 and "-fno-rtti" in err,
-          f"status {status}: {err.strip()[:300]}")
+    if not sanitized:
+        status, err = compile_with(entry["command"], os.path.join(fixtures, "needs_rtti.cpp"), entry["directory"])
+        check("a file that uses dynamic_cast does not compile in the image", status != 0 and "-fno-rtti" in err,
+              f"status {status}: {err.strip()[:300]}")
 
     print(f"{len(failures)} failed" if failures else "all passed")
     return 1 if failures else 0

@@ -21,3 +21,9 @@ add_test(NAME cross_closed_loop_scenario1
     ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:erm-sim>
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cross_closed_loop_scenario1 PROPERTIES LABELS "firmware;integration" SKIP_RETURN_CODE 77)
+
+# The qemu instruction-count plugin behind make ecu's cost per tick: deterministic, one count a tick.
+add_test(NAME cross_instruction_count
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/instruction_count.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/instructions
+    ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:erm-bench>)
+set_tests_properties(cross_instruction_count PROPERTIES LABELS "firmware;bench-smoke")

@@ -8,6 +8,7 @@
 #   -fcallgraph-info=su        the compiler's call graph with each function's frame (a .ci file
 #                              beside each object), for the footprint report's stack along the
 #                              tick's call path (toolchain/ecu/stack_report.py).
+# Sanitizer trees keep only -fno-exceptions (and the call graph): see below.
 # Applied here to the closure, once, so no module can forget it; the list of the image's
 # targets is written to <build>/firmware_image.txt for the test that checks every compile
 # command of them (tests/cmake/check_firmware_flags.py).
@@ -46,8 +47,10 @@ function(erm_firmware_image root)
     if(type STREQUAL "INTERFACE_LIBRARY")
       continue()
     endif()
-    target_compile_options(${target} PRIVATE -fno-exceptions -fno-rtti -Wstack-usage=${ERM_STACK_FRAME_BOUND}
-      -fcallgraph-info=su)
+    # Sanitizer trees keep RTTI and leave the frame bound out: UBSan's vptr check needs every
+    # polymorphic class's typeinfo, and the red zones pad every frame.
+    target_compile_options(${target} PRIVATE -fno-exceptions -fcallgraph-info=su
+      $<$<NOT:$<BOOL:${ERM_SANITIZE}>>:-fno-rtti -Wstack-usage=${ERM_STACK_FRAME_BOUND}>)
     list(APPEND compiled ${target})
   endforeach()
   list(SORT compiled)
