@@ -4,7 +4,8 @@
 // The column sums lead the packed buffer.
 //
 //   neon           vmull_s8 (int8 x int8 -> int16, exact: |product| <= 16,384) and vpadalq_s16
-//                  (pairwise into int32); plain [cols][depth] weights; blocks of 2 rows x 4
+//                  (pairwise into int32); with no weight -128, two products summed in int16
+//                  first (vmlal_high_s8); plain [cols][depth] weights; blocks of 2 rows x 4
 //                  columns of dot products, each summed across lanes at the end.
 //   neon-dotprod   sdot (ARMv8.2 dot product: 4 int8 products into an int32 lane): weights
 //                  packed in panels of 4 columns, each depth quad of a panel one 16-byte vector
@@ -44,13 +45,23 @@ std::int32_t column_sum(const std::int8_t* packed, int c) noexcept {
 
 // ---- neon: widening multiplies ----
 
+// Layout: the column sums, one flag byte (and padding to 4), the plain [cols][depth] weights.
+// The flag says no weight is -128 (the quantiser's symmetric weights never are): then two
+// products x w, each at most 128 x 127 in magnitude, fit one int16 together, and the kernel
+// adds them in pairs (vmlal) before widening -- a third fewer instructions in its inner loop.
+constexpr std::size_t kFlagBytes = 4;
+
 std::size_t plain_size(int cols, int depth) noexcept {
-  return sums_bytes(cols) + static_cast<std::size_t>(cols) * static_cast<std::size_t>(depth);
+  return sums_bytes(cols) + kFlagBytes + static_cast<std::size_t>(cols) * static_cast<std::size_t>(depth);
 }
 
 void plain_pack(const std::int8_t* b, int cols, int depth, std::int8_t* out) noexcept {
+  const std::size_t count = static_cast<std::size_t>(cols) * static_cast<std::size_t>(depth);
   write_column_sums(b, cols, depth, out);
-  std::memcpy(out + sums_bytes(cols), b, static_cast<std::size_t>(cols) * static_cast<std::size_t>(depth));
+  std::int8_t* flag = out + sums_bytes(cols);
+  std::memset(flag, 0, kFlagBytes);
+  flag[0] = std::find(b, b + count, std::int8_t{-128}) == b + count ? 1 : 0;
+  std::memcpy(flag + kFlagBytes, b, count);
 }
 
 // Rows x Cols dot products at once: each activation vector loaded (and shifted) once serves
@@ -58,7 +69,7 @@ void plain_pack(const std::int8_t* b, int cols, int depth, std::int8_t* out) noe
 // reduced and stored together. One product at a time took 35.4 M instructions per monitoring
 // tick on an A53 (qemu plugin, docs/ecu.md); 2 x 4 blocks take 20.3 M. The depth's remainder
 // (a multiple of 4 below 16) by scalars. Exact: each int16 holds one product.
-template <int Rows, int Cols>
+template <int Rows, int Cols, bool Paired>
 void neon_block(const std::uint8_t* a, std::size_t lda, const std::int8_t* b, std::size_t depth, const std::int8_t* packed,
                 int col, std::int32_t* d, std::size_t ldd) noexcept {
   const uint8x16_t flip = vdupq_n_u8(0x80);
@@ -72,8 +83,12 @@ void neon_block(const std::uint8_t* a, std::size_t lda, const std::int8_t* b, st
     for (int c = 0; c < Cols; ++c) {
       const int8x16_t w = vld1q_s8(b + static_cast<std::size_t>(c) * depth + k);
       for (int r = 0; r < Rows; ++r) {
-        acc[r][c] = vpadalq_s16(acc[r][c], vmull_s8(vget_low_s8(x[r]), vget_low_s8(w)));
-        acc[r][c] = vpadalq_s16(acc[r][c], vmull_high_s8(x[r], w));
+        if constexpr (Paired) {  // the two halves' products summed in int16 (no weight is -128)
+          acc[r][c] = vpadalq_s16(acc[r][c], vmlal_high_s8(vmull_s8(vget_low_s8(x[r]), vget_low_s8(w)), x[r], w));
+        } else {
+          acc[r][c] = vpadalq_s16(acc[r][c], vmull_s8(vget_low_s8(x[r]), vget_low_s8(w)));
+          acc[r][c] = vpadalq_s16(acc[r][c], vmull_high_s8(x[r], w));
+        }
       }
     }
   }
@@ -98,24 +113,31 @@ void neon_block(const std::uint8_t* a, std::size_t lda, const std::int8_t* b, st
 }
 
 // Blocks of 2 rows x 4 columns; the last row and the last columns in smaller blocks.
-template <int Rows>
+template <int Rows, bool Paired>
 void neon_rows(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed, int cols, std::size_t depth,
                std::int32_t* d, std::size_t ldd) noexcept {
-  const std::int8_t* b = packed + sums_bytes(cols);
+  const std::int8_t* b = packed + sums_bytes(cols) + kFlagBytes;
   int c = 0;
   for (; c + 4 <= cols; c += 4)
-    neon_block<Rows, 4>(a, lda, b + static_cast<std::size_t>(c) * depth, depth, packed, c, d + c, ldd);
+    neon_block<Rows, 4, Paired>(a, lda, b + static_cast<std::size_t>(c) * depth, depth, packed, c, d + c, ldd);
   for (; c < cols; ++c)
-    neon_block<Rows, 1>(a, lda, b + static_cast<std::size_t>(c) * depth, depth, packed, c, d + c, ldd);
+    neon_block<Rows, 1, Paired>(a, lda, b + static_cast<std::size_t>(c) * depth, depth, packed, c, d + c, ldd);
+}
+
+template <bool Paired>
+void neon_gemm_with(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed, int rows, int cols, std::size_t depth,
+                    std::int32_t* d, std::size_t ldd) noexcept {
+  int p = 0;
+  for (; p + 2 <= rows; p += 2)
+    neon_rows<2, Paired>(a + static_cast<std::size_t>(p) * lda, lda, packed, cols, depth, d + static_cast<std::size_t>(p) * ldd, ldd);
+  if (p < rows) neon_rows<1, Paired>(a + static_cast<std::size_t>(p) * lda, lda, packed, cols, depth, d + static_cast<std::size_t>(p) * ldd, ldd);
 }
 
 void neon_gemm(const std::uint8_t* a, std::size_t lda, const std::int8_t* packed, int rows, int cols, int depth,
                std::int32_t* d, std::size_t ldd) noexcept {
-  const auto depth_n = static_cast<std::size_t>(depth);
-  int p = 0;
-  for (; p + 2 <= rows; p += 2)
-    neon_rows<2>(a + static_cast<std::size_t>(p) * lda, lda, packed, cols, depth_n, d + static_cast<std::size_t>(p) * ldd, ldd);
-  if (p < rows) neon_rows<1>(a + static_cast<std::size_t>(p) * lda, lda, packed, cols, depth_n, d + static_cast<std::size_t>(p) * ldd, ldd);
+  const bool paired = packed[sums_bytes(cols)] != 0;
+  if (paired) neon_gemm_with<true>(a, lda, packed, rows, cols, static_cast<std::size_t>(depth), d, ldd);
+  else neon_gemm_with<false>(a, lda, packed, rows, cols, static_cast<std::size_t>(depth), d, ldd);
 }
 
 // ---- neon-dotprod: sdot ----

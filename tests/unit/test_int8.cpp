@@ -180,23 +180,32 @@ TEST_CASE("every GEMM kernel is bit-exact with the reference", "[int8][gemm]") {
       continue;
     }
     const GemmKernel& kernel = gemm_kernel(isa);
-    for (const Shape& s : shapes) {
-      INFO(to_string(isa) << " rows " << s.rows << " cols " << s.cols << " depth " << s.depth);
-      std::vector<std::uint8_t> a(sz(s.rows * s.depth));
-      std::vector<std::int8_t> b(sz(s.cols * s.depth));
-      // Full range, with the extremes forced in.
-      for (auto& v : a) v = static_cast<std::uint8_t>(rng.next());
-      for (auto& v : b) v = static_cast<std::int8_t>(static_cast<std::uint8_t>(rng.next()));
-      a[0] = 255;
-      b[0] = -128;
-      b.back() = 127;
-      std::vector<std::int8_t> packed(kernel.packed_size(s.cols, s.depth));
-      kernel.pack(b.data(), s.cols, s.depth, packed.data());
-      std::vector<std::int32_t> want(sz(s.rows * s.cols)), got(want.size(), -1);
-      reference_kernel().gemm(a.data(), sz(s.depth), b.data(), s.rows, s.cols, s.depth, want.data(), sz(s.cols));
-      kernel.gemm(a.data(), sz(s.depth), packed.data(), s.rows, s.cols, s.depth, got.data(), sz(s.cols));
-      REQUIRE(got == want);
-    }
+    // Full-range weights, and the quantiser's symmetric ones (never -128: NEON's faster path).
+    for (const Shape& s : shapes)
+      for (const bool symmetric : {false, true}) {
+        INFO(to_string(isa) << " rows " << s.rows << " cols " << s.cols << " depth " << s.depth << " symmetric " << symmetric);
+        std::vector<std::uint8_t> a(sz(s.rows * s.depth));
+        std::vector<std::int8_t> b(sz(s.cols * s.depth));
+        // The whole range, with the extremes forced in: the activations' 0 is int8 -128.
+        for (auto& v : a) v = static_cast<std::uint8_t>(rng.next());
+        for (auto& v : b) v = static_cast<std::int8_t>(static_cast<std::uint8_t>(rng.next()));
+        if (symmetric) std::replace(b.begin(), b.end(), std::int8_t{-128}, std::int8_t{-127});
+        a[0] = 255;
+        a.back() = 0;
+        b[0] = symmetric ? -127 : -128;
+        b.back() = 127;
+        // Where products paired in int16 would overflow: x = w = -128 at k and k + 8 of a 16-step.
+        if (!symmetric && s.depth >= 16) {
+          a[0] = a[8] = 0;
+          b[0] = b[8] = -128;
+        }
+        std::vector<std::int8_t> packed(kernel.packed_size(s.cols, s.depth));
+        kernel.pack(b.data(), s.cols, s.depth, packed.data());
+        std::vector<std::int32_t> want(sz(s.rows * s.cols)), got(want.size(), -1);
+        reference_kernel().gemm(a.data(), sz(s.depth), b.data(), s.rows, s.cols, s.depth, want.data(), sz(s.cols));
+        kernel.gemm(a.data(), sz(s.depth), packed.data(), s.rows, s.cols, s.depth, got.data(), sz(s.cols));
+        REQUIRE(got == want);
+      }
   }
 }
 
