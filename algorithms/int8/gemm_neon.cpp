@@ -67,8 +67,9 @@ void plain_pack(const std::int8_t* b, int cols, int depth, std::int8_t* out) noe
 // Rows x Cols dot products at once: each activation vector loaded (and shifted) once serves
 // Cols weight columns, each weight vector Rows activation rows, and four columns' sums are
 // reduced and stored together. One product at a time took 35.4 M instructions per monitoring
-// tick on an A53 (qemu plugin, docs/ecu.md); 2 x 4 blocks take 20.3 M. The depth's remainder
-// (a multiple of 4 below 16) by scalars. Exact: each int16 holds one product.
+// tick on an A53 (qemu plugin, docs/ecu.md); 2 x 4 blocks take 20.3 M, and 18.9 M Paired (two
+// products summed in int16, exact when no weight is -128: plain_pack's flag). The depth's
+// remainder (a multiple of 4 below 16) by scalars.
 template <int Rows, int Cols, bool Paired>
 void neon_block(const std::uint8_t* a, std::size_t lda, const std::int8_t* b, std::size_t depth, const std::int8_t* packed,
                 int col, std::int32_t* d, std::size_t ldd) noexcept {
