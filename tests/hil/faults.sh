@@ -14,6 +14,7 @@ set -u
 bin="$1"
 repo="$2"
 source "$repo/tests/cli/checks.sh"
+source "$repo/tests/hil/hil_lib.sh"
 cd "$repo" || exit 1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -44,23 +45,8 @@ print(" ".join([
 ]))
 PY
 )
-ule=$(python3 -c 'import json; print(repr(json.load(open("runtime/models/vae.thresholds.json"))["locations"]["A"]["ule"]))')
-if [ -n "${ERM_VCAN_IFACE:-}" ]; then
-  tests/hil/faults_run.sh "$bin" "$ERM_VCAN_IFACE" "$work/out" "$ule" $frames
-elif [ "${ERM_HIL_VM:-1}" != 0 ]; then
-  toolchain/hil/vm.sh --bin "$bin" --out "$work/out" -- /erm/repo/tests/hil/faults_run.sh /erm/bin vcan0 /erm/out "$ule" $frames
-else
-  echo "faults: not run: ERM_HIL_VM=0 and no vcan named by ERM_VCAN_IFACE"
-  exit 77
-fi
+run_on_vcan faults faults_run.sh "$bin" "$work/out" "$(ule_at A)" $frames
 out="$work/out"
-field() {  # field FILE KEY.SUBKEY
-  python3 -c 'import json,sys
-try: v=json.load(open(sys.argv[1]))
-except Exception: v=None
-for k in sys.argv[2].split("."): v = v.get(k) if isinstance(v, dict) else None
-print(json.dumps(v))' "$1" "$2"
-}
 status_of() { cat "$out/$1.status" 2>/dev/null; }
 
 # Bus-off, read off candump's log: the error frames' times and erm's actuator frames around them.
@@ -89,38 +75,38 @@ check "bus-off: the first command after the restart is the failsafe's" test "$fi
 check "bus-off: monitoring returns after the restart" test "$recovered" = True
 check "bus-off: the vehicle drove (serve exit 0)" test "$(status_of busoff_serve)" = 0
 check "bus-off: erm-ecu ends cleanly" test "$(status_of busoff)" = 0
-check "bus-off: its sends were refused, and counted" test "$(field "$out/busoff.json" actuator_send_failed)" != 0
-check "bus-off: the port is error-active at the end" test "$(field "$out/busoff.json" bus_state)" = '"error_active"'
+check "bus-off: its sends were refused, and counted" test "$(json_field "$out/busoff.json" actuator_send_failed)" != 0
+check "bus-off: the port is error-active at the end" test "$(json_field "$out/busoff.json" bus_state)" = '"error_active"'
 
-check "bus-off: the first error frame put the port in bus-off (reads reported it)" test "$(field "$out/busoff.json" bus_faults)" != 0
+check "bus-off: the first error frame put the port in bus-off (reads reported it)" test "$(json_field "$out/busoff.json" bus_faults)" != 0
 
 # Injected frames, counted by kind (plus what the first frame met: see the frames above).
 check "injected: the vehicle drove first (serve exit 0)" test "$(status_of inject_serve)" = 0
 check "injected: erm-ecu ends cleanly" test "$(status_of inject)" = 0
 j="$out/inject.json"
-check "injected: one bad CRC" test "$(field "$j" rejected_by_reason.crc_mismatch)" = 1
-check "injected: one short frame" test "$(field "$j" rejected_by_reason.wrong_length)" = 1
-check "injected: nothing else refused by format" test "$(field "$j" rejected_format)" = 2
-repeated=$(field "$j" counter_repeated) jumped=$(field "$j" counter_out_of_sequence)
+check "injected: one bad CRC" test "$(json_field "$j" rejected_by_reason.crc_mismatch)" = 1
+check "injected: one short frame" test "$(json_field "$j" rejected_by_reason.wrong_length)" = 1
+check "injected: nothing else refused by format" test "$(json_field "$j" rejected_format)" = 2
+repeated=$(json_field "$j" counter_repeated) jumped=$(json_field "$j" counter_out_of_sequence)
 check "injected: the repeated counter (1, or 2 if the first frame repeated the vehicle's)" bash -c "[ $repeated -ge 1 ] && [ $repeated -le 2 ]"
 check "injected: the two jumps (2, or 3 if the first frame jumped)" bash -c "[ $jumped -ge 2 ] && [ $jumped -le 3 ]"
 check "injected: the first frame counted once" bash -c "[ $((repeated + jumped)) -ge 3 ] && [ $((repeated + jumped)) -le 4 ]"
-check "injected: erm's own two IDs from another sender" test "$(field "$j" id_conflicts)" = 2
-check "injected: the extended ID never reached the node" test "$(field "$j" foreign_frames)" = 0
+check "injected: erm's own two IDs from another sender" test "$(json_field "$j" id_conflicts)" = 2
+check "injected: the extended ID never reached the node" test "$(json_field "$j" foreign_frames)" = 0
 check "injected: the FD frame was sent" test "$(status_of fd_sent)" = 0
-check "injected: the FD frame never reached the node" test "$(field "$j" rejected_by_reason.not_classic)" = 0
+check "injected: the FD frame never reached the node" test "$(json_field "$j" rejected_by_reason.not_classic)" = 0
 
 # Flood.
 f="$out/flood.json"
-ticks=$(field "$f" ticks)
+ticks=$(json_field "$f" ticks)
 check "flood: cangen ran" test "$(status_of cangen)" = 0
 check "flood: erm-ecu ends cleanly" test "$(status_of flood)" = 0
-check "flood: an actuator command every tick" test "$(field "$f" actuator_sent)" = "$ticks"
-check "flood: no actuator send failed" test "$(field "$f" actuator_send_failed)" = 0
+check "flood: an actuator command every tick" test "$(json_field "$f" actuator_sent)" = "$ticks"
+check "flood: no actuator send failed" test "$(json_field "$f" actuator_send_failed)" = 0
 read_frames=$(python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); print(j["policy_accepted"]+j["status_accepted"]+j["trigger_accepted"]+j["rejected_format"]+j["rejected_counter"]+j["foreign_frames"]+j["id_conflicts"])' "$f")
 check "flood: at most 32 frames read a tick ($read_frames in $ticks ticks)" test "$read_frames" -le $((32 * ticks))
-check "flood: the random frames were refused" test "$(field "$f" rejected_format)" -gt 0
-echo "flood: erm-ecu $ticks ticks, $read_frames frames read, $(field "$f" rejected_format) refused by format," \
-  "$(field "$f" rx_overruns) dropped by the kernel (receive queue full), deadline misses $(field "$f" deadline_misses)"
+check "flood: the random frames were refused" test "$(json_field "$f" rejected_format)" -gt 0
+echo "flood: erm-ecu $ticks ticks, $read_frames frames read, $(json_field "$f" rejected_format) refused by format," \
+  "$(json_field "$f" rx_overruns) dropped by the kernel (receive queue full), deadline misses $(json_field "$f" deadline_misses)"
 [ -n "${ERM_HIL_KEEP:-}" ] && cp -r "$out" "$ERM_HIL_KEEP"
 finish

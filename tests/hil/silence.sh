@@ -17,18 +17,12 @@ repo="$2"
 runs="${3:-4}"
 kills="${4:-20}"
 source "$repo/tests/cli/checks.sh"
+source "$repo/tests/hil/hil_lib.sh"
 cd "$repo" || exit 1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-ule=$(python3 -c 'import json; t=json.load(open("runtime/models/vae.thresholds.json")); print(repr(t["locations"]["C"]["ule"]))')  # scenario 4's place
-if [ -n "${ERM_VCAN_IFACE:-}" ]; then
-  tests/hil/silence_run.sh "$bin" "$ERM_VCAN_IFACE" "$work/out" "$ule" "$runs" "$kills"
-elif [ "${ERM_HIL_VM:-1}" != 0 ]; then
-  toolchain/hil/vm.sh --bin "$bin" --out "$work/out" --timeout 2400 -- /erm/repo/tests/hil/silence_run.sh /erm/bin vcan0 /erm/out "$ule" "$runs" "$kills"
-else
-  echo "silence: not run: ERM_HIL_VM=0 and no vcan named by ERM_VCAN_IFACE"
-  exit 77
-fi
+ule=$(ule_at C)  # scenario 4's place
+HIL_VM_TIMEOUT=2400 run_on_vcan silence silence_run.sh "$bin" "$work/out" "$ule" "$runs" "$kills"
 out="$work/out"
 for s in $(seq "$runs"); do
   check "lockstep run $s: serve and erm-ecu exit 0" test "$(cat "$out/silence${s}_serve.status" "$out/silence$s.status" 2>/dev/null | tr -d '\n')" = 00

@@ -15,48 +15,31 @@ set -u
 bin="$1"
 repo="$2"
 source "$repo/tests/cli/checks.sh"
+source "$repo/tests/hil/hil_lib.sh"
 cd "$repo" || exit 1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
 ule_of() {  # ule_of SCENARIO: the calibrated ULe of its location, as erm-sim ecu reads it
-  python3 -c 'import json,sys
-loc=json.load(open("sim/scenarios/scenario_%s.json" % sys.argv[1]))["location"]
-print(repr(json.load(open("runtime/models/vae.thresholds.json"))["locations"][loc]["ule"]))' "$1"
+  ule_at "$(python3 -c 'import json,sys; print(json.load(open("sim/scenarios/scenario_%s.json" % sys.argv[1]))["location"])' "$1")"
 }
 ules=("1=$(ule_of 1)" "6=$(ule_of 6)")
-if [ -n "${ERM_VCAN_IFACE:-}" ]; then
-  echo "two_process: natively on $ERM_VCAN_IFACE"
-  tests/hil/two_process_run.sh "$bin" "$ERM_VCAN_IFACE" "$work/out" "${ules[@]}"
-elif [ "${ERM_HIL_VM:-1}" != 0 ]; then
-  echo "two_process: in the HIL VM"
-  toolchain/hil/vm.sh --bin "$bin" --out "$work/out" -- /erm/repo/tests/hil/two_process_run.sh /erm/bin vcan0 /erm/out "${ules[@]}"
-else
-  echo "two_process: not run: ERM_HIL_VM=0 and no vcan named by ERM_VCAN_IFACE"
-  exit 77
-fi
+run_on_vcan two_process two_process_run.sh "$bin" "$work/out" "${ules[@]}"
 echo "two_process: the runs exited $?"
 out="$work/out"
 
-field() {  # field FILE KEY.SUBKEY: a value of a JSON file ("null" when absent or unreadable)
-  python3 -c 'import json,sys
-try: v=json.load(open(sys.argv[1]))
-except Exception: v=None
-for k in sys.argv[2].split("."): v = v.get(k) if isinstance(v, dict) else None
-print(json.dumps(v))' "$1" "$2"
-}
 for s in 1 6; do
   check "scenario $s: erm-sim serve exits 0" test "$(cat "$out/ecu${s}_serve.status" 2>/dev/null)" = 0 || cat "$out/serve$s.err"
   check "scenario $s: erm-ecu exits 0" test "$(cat "$out/ecu$s.status" 2>/dev/null)" = 0 || cat "$out/ecu$s.err"
   for key in end ticks success; do
-    check "scenario $s: same $key as in one process" test "$(field "$out/serve$s.json" $key)" = "$(field "$out/inproc$s.json" $key)"
+    check "scenario $s: same $key as in one process" test "$(json_field "$out/serve$s.json" $key)" = "$(json_field "$out/inproc$s.json" $key)"
   done
   check "scenario $s: same trigger distance" \
-    test "$(field "$out/serve$s.json" at_trigger.centre_m)" = "$(field "$out/inproc$s.json" trigger_centre_m)"
-  check "scenario $s: no tick without its command" test "$(field "$out/serve$s.json" actuator_missing)" = 0
-  check "scenario $s: no stale command" test "$(field "$out/serve$s.json" actuator_stale)" = 0
+    test "$(json_field "$out/serve$s.json" at_trigger.centre_m)" = "$(json_field "$out/inproc$s.json" trigger_centre_m)"
+  check "scenario $s: no tick without its command" test "$(json_field "$out/serve$s.json" actuator_missing)" = 0
+  check "scenario $s: no stale command" test "$(json_field "$out/serve$s.json" actuator_stale)" = 0
   check "scenario $s: erm-ecu ticked once per vehicle tick" \
-    test "$(field "$out/ecu$s.json" ticks)" = "$(field "$out/serve$s.json" vehicle_ticks)"
+    test "$(json_field "$out/ecu$s.json" ticks)" = "$(json_field "$out/serve$s.json" vehicle_ticks)"
   check "scenario $s: erm-ecu's bus log is the in-process node's, line for line" \
     diff -q <(cut -d' ' -f1,3 "$out/ecu$s.log") <(cut -d' ' -f1,3 "$out/inproc$s.log")
   decoded=$(/usr/bin/python3 tests/bus/check_candump.py --dbc runtime/codec/erm.dbc --log "$out/ecu$s.log" \
@@ -69,11 +52,11 @@ for s in 1 6; do
 done
 check "real time: erm-sim serve exits 0" test "$(cat "$out/rt_serve.status" 2>/dev/null)" = 0
 check "real time: erm-ecu ends on SIGTERM with its summary (exit 0)" test "$(cat "$out/rt.status" 2>/dev/null)" = 0
-check "real time: an actuator command every erm tick" test "$(field "$out/rt.json" actuator_sent)" = "$(field "$out/rt.json" ticks)"
-check "real time: latency measured" test "$(field "$out/rt.json" latency_ms.samples)" != 0
-echo "real time (vehicle 200 ticks, erm $(field "$out/rt.json" ticks)): capture to bus median $(field "$out/rt.json" latency_ms.median) ms," \
-  "p99 $(field "$out/rt.json" latency_ms.p99) ms, max $(field "$out/rt.json" latency_ms.max) ms;" \
-  "deadline misses $(field "$out/rt.json" deadline_misses); vehicle: held $(field "$out/rt_serve.json" actuator_held)," \
-  "missing $(field "$out/rt_serve.json" actuator_missing)"
+check "real time: an actuator command every erm tick" test "$(json_field "$out/rt.json" actuator_sent)" = "$(json_field "$out/rt.json" ticks)"
+check "real time: latency measured" test "$(json_field "$out/rt.json" latency_ms.samples)" != 0
+echo "real time (vehicle 200 ticks, erm $(json_field "$out/rt.json" ticks)): capture to bus median $(json_field "$out/rt.json" latency_ms.median) ms," \
+  "p99 $(json_field "$out/rt.json" latency_ms.p99) ms, max $(json_field "$out/rt.json" latency_ms.max) ms;" \
+  "deadline misses $(json_field "$out/rt.json" deadline_misses); vehicle: held $(json_field "$out/rt_serve.json" actuator_held)," \
+  "missing $(json_field "$out/rt_serve.json" actuator_missing)"
 [ -n "${ERM_HIL_KEEP:-}" ] && cp -r "$out" "$ERM_HIL_KEEP"
 finish
