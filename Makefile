@@ -1,11 +1,11 @@
 # The front door. `make demo` runs the main job, `make test` the whole test suite.
-# Both install missing Debian packages first (toolchain/install-deps.sh), then configure and build.
-# Products land in build/release/bin.
+# Both install what is missing first (toolchain/install-deps.sh: `build` for the demo, `all` for
+# the suite), then configure and build. Products land in build/release/bin.
 
 JOBS ?= 2
 CMAKE_FLAGS ?= -DERM_WERROR=ON
 
-.PHONY: all deps release asan aarch64 ecu test test-release test-asan test-aarch64 hil demo clean help
+.PHONY: all deps deps-test release asan aarch64 ecu test test-release test-asan test-aarch64 hil demo fresh clean help
 
 all: release
 
@@ -14,10 +14,15 @@ help:
 	@echo "make test   - build release, sanitizer and aarch64 trees and run the whole suite"
 	@echo "make ecu    - the aarch64 erm-ecu with its manifest and footprint report (build/ecu/report.md)"
 	@echo "make hil    - the vcan tests alone (label hil): in the qemu VM, or natively with HIL_NATIVE=1 (vcan0)"
+	@echo "make fresh CMD='make demo' - CMD in a fresh clone inside a fresh Debian 12 root (as CI does)"
 	@echo "make release | asan | aarch64 | clean"
 
 deps:
-	@toolchain/install-deps.sh
+	@toolchain/install-deps.sh build
+
+# Everything the suite needs, before any tree is built: the HIL VM's and the aarch64 tree's too.
+deps-test:
+	@toolchain/install-deps.sh all
 
 release: deps
 	@cmake --preset release $(CMAKE_FLAGS) >/dev/null
@@ -30,7 +35,7 @@ asan: deps
 # The ECU's tree: cross-compiled for aarch64 with the arm64 libraries of a private root
 # (toolchain/aarch64/install-sysroot.sh); its tests run under qemu-aarch64 on a Cortex-A53.
 aarch64: deps
-	@toolchain/aarch64/install-sysroot.sh
+	@toolchain/install-deps.sh aarch64
 	@cmake --preset aarch64 $(CMAKE_FLAGS) >/dev/null
 	@cmake --build --preset aarch64 -j $(JOBS)
 
@@ -49,16 +54,24 @@ test-asan: asan
 test-aarch64: aarch64 test-release
 	@ctest --preset aarch64
 
-test: test-release test-asan test-aarch64
+test: deps-test
+	@$(MAKE) --no-print-directory test-release test-asan test-aarch64
 
 # The vcan hardware-in-the-loop tests (tests/hil): in the VM of toolchain/hil/vm.sh, or with
 # HIL_NATIVE=1 on this host's vcan0 (ERM_VCAN_IFACE=vcan0). make test runs them too.
 hil: release
-	@toolchain/install-deps.sh --hil
+	@toolchain/install-deps.sh hil
 	@$(if $(HIL_NATIVE),ERM_VCAN_IFACE=vcan0 )ctest --preset release -L hil
 
 demo: release
 	@toolchain/demo.sh build/release/bin
+
+# CMD (default: the README's two commands) in a fresh clone of HEAD inside a fresh Debian 12
+# root: a set-up change checked as CI checks it (toolchain/fresh-root.sh --help).
+CMD ?= make demo && make test
+fresh:
+	@toolchain/install-deps.sh fresh
+	@toolchain/fresh-root.sh -- '$(CMD)'
 
 clean:
 	rm -rf build

@@ -94,6 +94,7 @@ add_subdirectory(hil)
 add_subdirectory(fuzz)
 add_subdirectory(cross)
 add_subdirectory(cmake)
+add_subdirectory(setup)
 
 # Every C++ file against .clang-format (toolchain/check-style.sh --help; about 40 s).
 add_test(NAME style COMMAND ${PROJECT_SOURCE_DIR}/toolchain/check-style.sh --all WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -12,6 +12,8 @@ set -euo pipefail
 
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 root=${1:-$repo/build/aarch64-root}
+setup_name=install-sysroot
+source "$repo/toolchain/setup/lib.sh"
 packages=(libpng-dev libpng16-16 zlib1g-dev zlib1g libnlopt-dev libnlopt0 libnlopt-cxx-dev libnlopt-cxx0
   libeigen3-dev catch2)
 
@@ -26,12 +28,10 @@ apt_options=(-o APT::Architecture=arm64 -o APT::Architectures::=arm64
   -o Dir::Cache="$apt_state/cache" -o APT::Sandbox::User=root)
 
 echo "install-sysroot: fetching the arm64 packages into $root" >&2
-apt-get "${apt_options[@]}" update -qq
-(cd "$root/debs" && apt-get "${apt_options[@]}" download -qq "${packages[@]}" >/dev/null)
+step "refresh the arm64 package lists" "" apt-get "${apt_options[@]}" update -q
 for p in "${packages[@]}"; do
-  deb=$(find "$root/debs" -maxdepth 1 -name "${p}_*.deb" | head -n 1)
-  [ -n "$deb" ] || { echo "install-sysroot: apt-get download $p gave no .deb" >&2; exit 1; }
-  dpkg-deb -x "$deb" "$root"
+  download_deb "download arm64 $p" "$root/debs" "$p" "${apt_options[@]}"
+  step "unpack arm64 $p" "$p" dpkg-deb -x "$deb" "$root"
 done
 # Absolute links (libz.so -> /lib/aarch64-linux-gnu/...) would point into the host: into the root.
 find "$root" -type l -lname '/*' | while read -r link; do

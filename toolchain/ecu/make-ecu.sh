@@ -23,8 +23,7 @@ build=build/aarch64
 out=build/ecu
 jobs=${JOBS:-2}
 
-toolchain/install-deps.sh
-toolchain/aarch64/install-sysroot.sh
+toolchain/install-deps.sh build aarch64
 cmake --preset aarch64 ${CMAKE_FLAGS:--DERM_WERROR=ON} >/dev/null
 cmake --build --preset aarch64 -j "$jobs"
 

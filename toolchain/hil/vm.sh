@@ -43,10 +43,10 @@ if [ -z "$bin" ] || [ -z "$out" ] || [ $# -eq 0 ] || [ ! -d "$bin" ]; then usage
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/../.." && pwd)
 hil="$repo/build/hil"
-root="$hil/root"  # the unpacked kernel, iproute2 and can-utils (install-hil-deps.sh)
+root="$hil/root"  # the unpacked kernel, iproute2 and can-utils (fetch-guest.sh)
 die() { echo "hil: $*" >&2; exit 125; }
 
-"$here/install-hil-deps.sh"
+"$repo/toolchain/install-deps.sh" hil  # quiet when all is there; one line naming what failed
 vmlinuz=$(find "$root/boot" -name 'vmlinuz-*' | sort -V | tail -n 1)
 kver=${vmlinuz##*/vmlinuz-}
 moddir="$root/lib/modules/$kver"
