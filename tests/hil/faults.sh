@@ -69,6 +69,7 @@ PY
 )
 read -r seen last_before during first_after recovered <<<"$busoff"
 check "bus-off: both error frames on the bus" test "$seen" = True
+check "bus-off: erm monitoring within 200 ticks of the vehicle's start" test "$(status_of busoff_monitoring)" = 0
 check "bus-off: erm was monitoring before it" test "$last_before" = 0
 check "bus-off: no actuator frame while bus-off" test "$during" = 0
 check "bus-off: the first command after the restart is the failsafe's" test "$first_after" = 2

@@ -30,6 +30,20 @@ start() {  # start NAME TICKS: candump and erm-ecu (real time) for run NAME, the
   i=0  # until the vehicle drives: its first policy commands are on the bus
   until [ "$(grep -c ' 110#' "$out/$1.log" 2>/dev/null)" -ge 5 ] || [ $i -ge 600 ]; do sleep 0.1; i=$((i + 1)); done
 }
+# await_monitoring NAME: until erm's newest ActuatorCommand on the bus says monitoring (state 0),
+# at most 200 of its commands (10 s of ticks) after the call, or 60 s if it sends none; the
+# outcome into NAME_monitoring.status (0: seen).
+await_monitoring() {
+  n0=$(grep -c ' 120#' "$out/$1.log") i=0 seen=1
+  while [ $i -lt 600 ]; do
+    state=$(grep ' 120#' "$out/$1.log" | tail -n 1 | sed -n 's/.* 120#[0-9A-F]\{8\}\([0-9A-F]\{2\}\).*/\1/p')
+    if [ -n "$state" ] && [ $((0x$state & 3)) -eq 0 ]; then seen=0; break; fi
+    [ $(($(grep -c ' 120#' "$out/$1.log") - n0)) -lt 200 ] || break
+    sleep 0.1
+    i=$((i + 1))
+  done
+  echo "$seen" >"$out/$1_monitoring.status"
+}
 stop() {  # stop NAME: erm-ecu told to stop (its summary), candump ended
   sleep 0.5
   kill -TERM "$ecu"
@@ -38,8 +52,8 @@ stop() {  # stop NAME: erm-ecu told to stop (its summary), candump ended
   kill "$dump"
 }
 
-start busoff 160
-sleep 1
+start busoff 240
+await_monitoring busoff  # the precondition, observed (under TCG start-up takes a varying time)
 cansend "$iface" 20000040#0000000000000000  # CAN_ERR_FLAG | CAN_ERR_BUSOFF
 sleep 1
 cansend "$iface" 20000100#0000000000000000  # CAN_ERR_FLAG | CAN_ERR_RESTARTED

@@ -32,6 +32,7 @@ done
 
 log="$out/kill.log"
 monitoring() { grep -c ' 120#[0-9A-F]\{8\}00' "$log" 2>/dev/null; }  # ActuatorCommands with state 0
+failsafe() { grep -cE ' 120#00000080[0-9A-F][26AE]' "$log" 2>/dev/null; }  # ... the failsafe's: full brake, straight, state 2
 candump -L "$iface" >"$log" &
 dump=$!
 "$bin/erm-ecu" --set "detector.ule=$ule" --can "$iface" --camera shm:erm-hil-kill --json >"$out/kill.json" 2>"$out/kill.err" &
@@ -45,9 +46,11 @@ while [ $rep -lt "$kills" ]; do
   serve=$!
   i=0  # until erm has sent 3 more monitoring commands (30 s at most)
   until [ "$(monitoring)" -ge $((before + 3)) ] || [ $i -ge 300 ]; do sleep 0.1; i=$((i + 1)); done
+  safe=$(failsafe)
   kill -KILL "$serve" && killed=$((killed + 1))
   wait "$serve" 2>/dev/null
-  sleep 0.5  # erm alone: the failsafe
+  i=0  # erm alone: until its failsafe's command is on the bus (10 s at most)
+  until [ "$(failsafe)" -gt "$safe" ] || [ $i -ge 100 ]; do sleep 0.1; i=$((i + 1)); done
 done
 echo "$killed" >"$out/killed"
 kill -TERM "$ecu"
