@@ -56,7 +56,7 @@ done
 clang_format="${CLANG_FORMAT:-clang-format}"
 clang_tidy="${CLANG_TIDY:-clang-tidy}"
 if [ "$format" -eq 1 ] && ! command -v "$clang_format" >/dev/null 2>&1; then
-  echo "check-style: $clang_format not found (Debian package clang-format; toolchain/install-deps.sh)" >&2
+  echo "check-style: $clang_format not found (Debian package clang-format; toolchain/install-deps.sh test)" >&2
   exit 2
 fi
 if [ "$tidy" -eq 1 ] && ! command -v "$clang_tidy" >/dev/null 2>&1; then

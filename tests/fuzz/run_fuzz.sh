@@ -15,7 +15,7 @@ for c in clang++ clang++-14; do
   if command -v "$c" >/dev/null 2>&1; then cxx=$c; break; fi
 done
 if [ -z "$cxx" ]; then
-  echo "run_fuzz: clang++ not found; libFuzzer needs clang: run toolchain/install-deps.sh (clang, libclang-rt-dev)" >&2
+  echo "run_fuzz: clang++ not found; libFuzzer needs clang: run toolchain/install-deps.sh test (clang, libclang-rt-dev)" >&2
   exit 1
 fi
 
