@@ -42,6 +42,7 @@ erm_unit_test(erm_test_cli SOURCES unit/test_cli.cpp LIBS erm_cli)
 erm_unit_test(erm_test_cli_files SOURCES unit/test_cli_files.cpp LIBS erm_cli)
 erm_unit_test(erm_test_json_png SOURCES unit/test_json_value.cpp unit/test_png_io.cpp LIBS erm_cli PNG::PNG)
 erm_unit_test(erm_test_detection SOURCES unit/test_detection.cpp LIBS erm_detection Eigen3::Eigen LABELS firmware)
+erm_unit_test(erm_test_corridor SOURCES unit/test_corridor.cpp LIBS erm_detection erm_render)
 erm_unit_test(erm_test_calibration SOURCES unit/test_calibration.cpp LIBS erm_calibration)
 erm_unit_test(erm_test_gp SOURCES unit/test_gp.cpp LIBS erm_gp erm_gp_fit Eigen3::Eigen NLopt::nlopt LABELS firmware)
 erm_unit_test(erm_test_bo SOURCES unit/test_bo.cpp LIBS erm_bo erm_acquisition_reference LABELS firmware)
@@ -61,6 +62,11 @@ erm_unit_test(erm_test_vae_file SOURCES unit/test_vae_file.cpp LIBS erm_vae_file
 erm_unit_test(erm_test_model_blob SOURCES unit/test_model_blob.cpp LIBS erm_int8 LABELS firmware)
 erm_unit_test(erm_test_experiment SOURCES unit/test_experiment.cpp LIBS erm_experiment erm_scenario)
 target_compile_definitions(erm_test_experiment PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
+erm_unit_test(erm_test_detector_study SOURCES unit/test_detector_study.cpp LIBS erm_experiment erm_observation_loader erm_scenario erm_cli
+  LABELS integration)
+target_compile_definitions(erm_test_detector_study PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios"
+  ERM_MODEL_PATH="${PROJECT_SOURCE_DIR}/runtime/models/vae.ermq"
+  ERM_THRESHOLDS_PATH="${PROJECT_SOURCE_DIR}/runtime/models/vae.thresholds.json")
 erm_unit_test(erm_test_thresholds SOURCES unit/test_thresholds.cpp LIBS erm_experiment erm_cli)
 erm_unit_test(erm_test_int8 SOURCES unit/test_int8.cpp LIBS erm_int8 erm_int8_quantizer erm_vae LABELS firmware)
 erm_unit_test(erm_test_supervisor SOURCES unit/test_supervisor.cpp

@@ -6,7 +6,8 @@
 # campaign's end rule (D4) and arming rule, Test 2's trigger at 9 and 15 m (D5), and the
 # robustness suite's drawn light (D3). Writes docs/report/campaign.md: one page of results
 # (docs/report/findings.md, written by hand from these tables, then the generated tables), the
-# details below it, figures in docs/report/images/.
+# details below it, figures in docs/report/images/. Test 1 runs with the paper's detector (the
+# reproduction) and once more with the product default (docs/report/detector.md) beside it.
 # usage: toolchain/campaign-report.sh BIN_DIR      (about 35 min on the 2-core machine)
 # With REPORT_ONLY=1 the campaigns are not re-run: the report is assembled from build/report/.
 set -euo pipefail
@@ -22,20 +23,23 @@ robustness=(--suite sim/scenarios/robustness)
 source "$(dirname "$0")/campaign-lib.sh"
 
 if [ "${REPORT_ONLY:-0}" != 1 ]; then
-run test1 --speed 20 --responders "$responders" --figure "$images/figure3_test1.png" --plots "$images"
+paper=(--detector paper)  # Test 1's reproduction and its sensitivities
+run test1 --speed 20 --responders "$responders" "${paper[@]}" --figure "$images/figure3_test1.png" --plots "$images"
+run test1_product --speed 20 --responders "$responders" --detector product
 run test2 --speed 30 --responders "$responders" --figure "$images/figure3_test2.png"
-run false_alarms --speed 20 --false-alarms
+run false_alarms --speed 20 --false-alarms "${paper[@]}"
+run false_alarms_product --speed 20 --false-alarms --detector product
 # A study of the cause, not a protocol: the same drives with the lamp posts left out of the frame.
-run false_alarms_without_poles --speed 20 --false-alarms --camera-without-poles
-run test1_variants --speed 20 --responders "$variants"
+run false_alarms_without_poles --speed 20 --false-alarms --camera-without-poles "${paper[@]}"
+run test1_variants --speed 20 --responders "$variants" "${paper[@]}"
 run test2_variants --speed 30 --responders "$variants"
-run test1_first_end_rule --speed 20 --responders bo,random,brake,swerve --end-rule first-campaign
-run test1_window_full --speed 20 --responders bo,random,brake,swerve --arming window-full
+run test1_first_end_rule --speed 20 --responders bo,random,brake,swerve --end-rule first-campaign "${paper[@]}"
+run test1_window_full --speed 20 --responders bo,random,brake,swerve --arming window-full "${paper[@]}"
 run test2_at_9m --speed 30 --responders bo,random,brake,swerve --manual-distance 9
 run test2_at_15m --speed 30 --responders bo,random,brake,swerve --manual-distance 15
-run robustness_test1 --speed 20 --responders "$responders" "${robustness[@]}"
+run robustness_test1 --speed 20 --responders "$responders" "${robustness[@]}" "${paper[@]}"
 run robustness_test2 --speed 30 --responders "$responders" "${robustness[@]}"
-run robustness_false_alarms --speed 20 --false-alarms "${robustness[@]}"
+run robustness_false_alarms --speed 20 --false-alarms "${robustness[@]}" "${paper[@]}"
 fi
 
 wall() { sed -n 's/.*"wall_s": \([0-9.]*\).*/\1/p' "$work/$1.json" | head -1; }
@@ -60,7 +64,12 @@ table1() { toolchain/report/table1.py "$work/$1.json" "$work/$2.json" "${@:3}"; 
   echo
   echo "## Table 1"
   echo
-  table1 test1 test2 bo random none brake swerve
+  echo "Test 1 with the paper's detector (the reproduction) and with the product default beside it. **What"
+  echo "differs:** the product's detector watches e_t over the drivable corridor ahead and fires on 3 errors in"
+  echo "a row above a ULe calibrated to 0.5 false alarms an hour; the paper's extrapolates the whole frame's e_t"
+  echo "against its 99.5 % quantile, which lamp posts cross hundreds of times an hour ([detector.md](detector.md))."
+  echo
+  table1 test1 test2 bo random none brake swerve --product "$work/test1_product.json"
   echo
   echo "## Where the successes and failures come from"
   echo
@@ -73,12 +82,17 @@ table1() { toolchain/report/table1.py "$work/$1.json" "$work/$2.json" "${@:3}"; 
   echo
   section "$work/test2.md" "How the runs ended"
   echo "The detector on nominal drives: each scenario's approach with the camera blind to the obstacle,"
-  echo "no response, 50 drives per scenario (target ≤ 5 % fired):"
+  echo "no response, 50 drives per scenario (targets: ≤ 5 % fired, ≤ 1 false alarm an hour). The paper's rule:"
   echo
   cat "$work/false_alarms.md"
   echo
+  echo "The product default:"
+  echo
+  cat "$work/false_alarms_product.md"
+  echo
   echo "The same drives with the lamp posts left out of the camera's frames (\`--camera-without-poles\`,"
-  echo "a study of the cause, not a protocol):"
+  echo "a study of the cause, not a protocol) and the with-post thresholds, which are 1.1–2.3 times those"
+  echo "re-fitted without the posts (with re-fitted thresholds the share is far higher: [detector.md](detector.md)):"
   echo
   cat "$work/false_alarms_without_poles.md"
   echo

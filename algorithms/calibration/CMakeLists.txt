@@ -1,6 +1,7 @@
 # ULe calibration: distributions of the nominal reconstruction errors, their maximum-likelihood
 # fits, and the rho one-sided limit. Host-side (allocates); the firmware only reads the number.
 add_library(erm_calibration STATIC
+  block_maxima.cpp
   burr.cpp
   distribution.cpp
   empirical.cpp

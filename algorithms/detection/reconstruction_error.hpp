@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <span>
 
+#include "algorithms/detection/pixel_mask.hpp"
 #include "hal/base/status.hpp"
 
 namespace erm::detection {
@@ -25,5 +26,14 @@ base::Result<double> reconstruction_error(std::span<const std::uint8_t> input,
 // Both images as uint8 (e.g. a quantised decoder's output, or a PNG on disk), both scaled by 1/255.
 base::Result<double> reconstruction_error(std::span<const std::uint8_t> input,
                                           std::span<const std::uint8_t> reconstruction) noexcept;
+
+// e_t over the pixels of `region` only (all three channels of each): the same unit, a subset of
+// the sum. Both images are HWC 64 x 64 x 3 (size_mismatch otherwise); 0 for an empty region.
+base::Result<double> region_reconstruction_error(std::span<const std::uint8_t> input,
+                                                 std::span<const std::uint8_t> reconstruction,
+                                                 const PixelMask& region) noexcept;
+base::Result<double> region_reconstruction_error(std::span<const std::uint8_t> input,
+                                                 std::span<const float> reconstruction,
+                                                 const PixelMask& region) noexcept;
 
 }  // namespace erm::detection

@@ -109,7 +109,7 @@ const std::vector<Parameter>& table() {
          return {};
        },
        [](const EcuConfig& c) { return c.model_path; }},
-      number("detector.ule", "e_t", 0.0, 12288.0, "ULe: the threshold on the extrapolated e_t (summed squared error on [0, 1]; 0 = unset)",
+      number("detector.ule", "e_t", 0.0, 12288.0, "ULe: the threshold on the detector's statistic of e_t (summed squared error on [0, 1]; 0 = unset)",
              +[](EcuConfig& c) -> double& { return c.supervisor.detector.ule; }),
       number("detector.window", "ticks", 3, 64, "M: errors in the quadratic fit",
              +[](EcuConfig& c) -> std::size_t& { return c.supervisor.detector.window_size; }),
@@ -117,6 +117,32 @@ const std::vector<Parameter>& table() {
              +[](EcuConfig& c) -> std::size_t& { return c.supervisor.detector.horizon_steps; }),
       number("detector.confirm", "ticks", 1, 100, "q: last extrapolated values that must all exceed ULe",
              +[](EcuConfig& c) -> std::size_t& { return c.supervisor.detector.confirm_steps; }),
+      choice<executive::DetectorSignal>("detector.signal", "what the detector watches: e_t over the corridor ahead (the product's) or the whole frame (the paper's)",
+                                        {"corridor", "whole_frame"}, {executive::DetectorSignal::corridor, executive::DetectorSignal::whole_frame},
+                                        +[](EcuConfig& c) -> executive::DetectorSignal& { return c.supervisor.signal; }),
+      choice<detection::DetectionRule>("detector.rule", "persistence: k of the last n values over ULe (the product's); extrapolate: the paper's quadratic",
+                                       {"persistence", "extrapolate"}, {detection::DetectionRule::persistence, detection::DetectionRule::extrapolate},
+                                       +[](EcuConfig& c) -> detection::DetectionRule& { return c.supervisor.detector.rule; }),
+      number("detector.median", "ticks", 1, 9, "W: a running median of the last W errors before the rule (odd; 1 = none)",
+             +[](EcuConfig& c) -> std::size_t& { return c.supervisor.detector.median_window; }),
+      number("detector.persist_count", "ticks", 1, 64, "k: values of the last n that must exceed ULe (persistence)",
+             +[](EcuConfig& c) -> std::size_t& { return c.supervisor.detector.persistence_count; }),
+      number("detector.persist_window", "ticks", 1, 64, "n: the last values persistence looks at (<= detector.window)",
+             +[](EcuConfig& c) -> std::size_t& { return c.supervisor.detector.persistence_window; }),
+      number("corridor.half_width", "m", 0.1, 10.0, "half the corridor's width about the car's path",
+             +[](EcuConfig& c) -> double& { return c.supervisor.corridor.half_width_m; }),
+      number("corridor.max_range", "m", 2.0, 200.0, "the corridor's reach from the rear axle",
+             +[](EcuConfig& c) -> double& { return c.supervisor.corridor.max_range_m; }),
+      number("camera.fov_deg", "deg", 20.0, 120.0, "the camera's horizontal field of view (square pixels)",
+             +[](EcuConfig& c) -> double& { return c.supervisor.camera.horizontal_fov_deg; }),
+      number("camera.mount_x", "m", -10.0, 10.0, "the camera ahead of the rear axle",
+             +[](EcuConfig& c) -> double& { return c.supervisor.camera.mount_x_m; }),
+      number("camera.mount_y", "m", -2.0, 2.0, "the camera left of the centre line",
+             +[](EcuConfig& c) -> double& { return c.supervisor.camera.mount_y_m; }),
+      number("camera.mount_z", "m", 0.1, 5.0, "the camera above the ground",
+             +[](EcuConfig& c) -> double& { return c.supervisor.camera.mount_z_m; }),
+      number("camera.pitch_deg", "deg", -30.0, 30.0, "the camera's pitch (negative: down)",
+             +[](EcuConfig& c) -> double& { return c.supervisor.camera.pitch_deg; }),
       flag("detector.arm_when_steady", "fire only once the window held steady driving under the policy (false: whenever it is full)",
            +[](EcuConfig& c) -> bool& { return c.supervisor.arming.require_steady; }),
       number("detector.steady_min_speed", "m/s", 0.0, 100.0, "slowest speed that counts as steady driving",
@@ -231,11 +257,21 @@ std::string apply_assignments(EcuConfig& config, std::string_view list, const st
 }
 
 std::string validate(const EcuConfig& config) {
-  if (!(config.supervisor.detector.ule > 0.0))
-    return "detector.ule: not set (the calibrated ULe of the place, e.g. runtime/models/vae.thresholds.json)";
   if (config.supervisor.detector.confirm_steps > config.supervisor.detector.horizon_steps)
     return "detector.confirm: must be <= detector.horizon (" + std::to_string(config.supervisor.detector.horizon_steps) +
            "), got " + std::to_string(config.supervisor.detector.confirm_steps);
+  const detection::DetectorConfig& d = config.supervisor.detector;
+  if (d.median_window % 2 == 0) return "detector.median: must be odd (a middle value), got " + std::to_string(d.median_window);
+  if (d.persistence_count > d.persistence_window)
+    return "detector.persist_count: must be <= detector.persist_window (" + std::to_string(d.persistence_window) + "), got " +
+           std::to_string(d.persistence_count);
+  if (d.persistence_window > d.window_size)
+    return "detector.persist_window: must be <= detector.window (" + std::to_string(d.window_size) + "), got " +
+           std::to_string(d.persistence_window);
+  // After the fields' own checks, so that a configuration's first problem is named even before its ULe is known.
+  if (!(config.supervisor.detector.ule > 0.0))
+    return "detector.ule: not set (the calibrated ULe of the place for this detector, e.g. runtime/models/vae.thresholds.json: "
+           "ule_product for the product default, ule for the paper's rule)";
   if (const char* problem = executive::validate(config.supervisor); *problem != '\0') return std::string("supervisor: ") + problem;
   bo::ResponderConfig responder = config.bo;
   responder.response_steps = config.supervisor.response_steps;

@@ -24,10 +24,12 @@ struct EcuConfig {
   std::string model_path = "runtime/models/vae.ermq";  // .ermq: int8 (default); .safetensors: float
   std::string responder = "bo";                        // a name of bo::responder_registry()
   std::uint64_t responder_seed = 1;
-  // detector.ule starts unset (0): it belongs to the place the vehicle drives (per location,
-  // calibrated with the model); validate() refuses a configuration without one.
+  // The product's detector (executive::DetectorPreset::product). detector.ule starts unset (0):
+  // it belongs to the place the vehicle drives and to the preset (per location, calibrated with
+  // the model); validate() refuses a configuration without one.
   executive::SupervisorConfig supervisor = [] {
     executive::SupervisorConfig c;
+    executive::apply_preset(c, executive::DetectorPreset::product);
     c.detector.ule = 0.0;
     return c;
   }();

@@ -6,6 +6,8 @@
 #include <type_traits>
 #include <utility>
 
+#include "algorithms/detection/pixel_mask.hpp"
+#include "algorithms/detection/reconstruction_error.hpp"
 #include "hal/base/status.hpp"
 #include "hal/types/image.hpp"
 
@@ -24,6 +26,15 @@ class ObservationModel {
 
   // e_t (summed squared error on [0, 1], METHOD.md D1); a failure status (not_finite, ...) when there is no usable value.
   virtual base::Result<double> reconstruction_error(const hal::Image& frame) noexcept = 0;
+
+  // e_t over `region` only, of `frame` as the last reconstruction_error(frame) reconstructed it
+  // (the supervisor asks right after, for the same frame). A model without a reconstruction
+  // image says invalid_argument.
+  virtual base::Result<double> region_error(const hal::Image& frame, const detection::PixelMask& region) noexcept {
+    (void)frame;
+    (void)region;
+    return base::Status::invalid_argument;
+  }
 };
 
 // Adapts any model with `Result<double> reconstruction_error(const Image&) noexcept` -- both
@@ -35,6 +46,9 @@ class VaeObservation final : public ObservationModel {
   explicit VaeObservation(Vae& vae) noexcept : vae_(vae) {}
   base::Result<double> reconstruction_error(const hal::Image& frame) noexcept override {
     return vae_.reconstruction_error(frame);
+  }
+  base::Result<double> region_error(const hal::Image& frame, const detection::PixelMask& region) noexcept override {
+    return detection::region_reconstruction_error(frame.pixels, vae_.reconstruction(), region);
   }
 
  private:
@@ -53,6 +67,9 @@ class OwnedVaeObservation final : public ObservationModel {
   OwnedVaeObservation& operator=(const OwnedVaeObservation&) = delete;
   base::Result<double> reconstruction_error(const hal::Image& frame) noexcept override {
     return adapter_.reconstruction_error(frame);
+  }
+  base::Result<double> region_error(const hal::Image& frame, const detection::PixelMask& region) noexcept override {
+    return adapter_.region_error(frame, region);
   }
 
  private:

@@ -33,7 +33,8 @@ struct Supervisor::Assessment {
   bool has_fault = false;
   TransitionReason fault = TransitionReason::frame_stale;  // the first fault found, if any
   bool error_usable = false;
-  double error = std::numeric_limits<double>::quiet_NaN();
+  double error = std::numeric_limits<double>::quiet_NaN();           // the whole frame's e_t
+  double detector_input = std::numeric_limits<double>::quiet_NaN();  // config.signal's e_t
   bool trigger_rose = false;
   double vehicle_speed_mps = std::numeric_limits<double>::quiet_NaN();  // NaN: unknown or stale
 
@@ -55,6 +56,7 @@ base::Status Supervisor::configure(const SupervisorConfig& config) noexcept {
   config_ = config;
   (void)detector_.configure(config.detector);  // valid: checked by validate()
   arming_.configure(config.arming, config.detector.window_size);
+  if (config.signal == DetectorSignal::corridor) corridor_masks_.build(config.camera, config.corridor);
   reset();
   return base::Status::ok;
 }
@@ -66,7 +68,7 @@ void Supervisor::reset() noexcept {
   healthy_ticks_ = 0;
   manual_trigger_before_ = false;
   have_sequence_ = false;
-  detector_.reset();
+  reset_detector();
   arming_.reset();
   telemetry_.clear();
   telemetry_overwritten_ = 0;
@@ -98,6 +100,21 @@ Supervisor::Assessment Supervisor::assess(const TickInputs& in) noexcept {
     } else {
       a.error_usable = true;
       a.error = e.value();
+      a.detector_input = e.value();
+    }
+  }
+  if (a.error_usable && config_.signal == DetectorSignal::corridor) {
+    // A stale or implausible status leaves the straight-ahead corridor (curvature 0).
+    const bool known = fresh(in.vehicle_timestamp, in.now, config_.vehicle_timeout_ms);
+    const double k = known ? detection::path_curvature(in.vehicle.yaw_rate_radps, in.vehicle.speed_mps,
+                                                       config_.corridor.max_curvature_per_m)
+                           : 0.0;
+    const base::Result<double> c = model_.region_error(*in.frame, corridor_masks_.for_curvature(k));
+    if (!c.ok() || !std::isfinite(c.value())) {
+      a.error_usable = false;
+      a.add_fault(TickFlag::observation_fault, TransitionReason::observation_invalid);
+    } else {
+      a.detector_input = c.value();
     }
   }
 
@@ -130,16 +147,17 @@ TickOutput Supervisor::tick(const TickInputs& in) noexcept {
   out.now = in.now;
   out.flags = a.flags;
   out.error = a.error;
+  out.detector_input = a.detector_input;
 
   // A finished response hands control back before anything else is decided.
   if (state_ == SupervisorState::responding && response_step_ >= config_.response_steps) {
-    detector_.reset();
+    reset_detector();
     enter(SupervisorState::monitoring, TransitionReason::response_complete);
   }
   // A fault wins in every state; a healthy tick counts towards leaving the failsafe.
   if (a.has_fault) {
     healthy_ticks_ = 0;
-    if (state_ == SupervisorState::responding) detector_.reset();
+    if (state_ == SupervisorState::responding) reset_detector();
     if (state_ != SupervisorState::failsafe) enter(SupervisorState::failsafe, a.fault);
   } else if (state_ == SupervisorState::failsafe && ++healthy_ticks_ >= config_.recovery_ticks) {
     enter(SupervisorState::monitoring, TransitionReason::inputs_recovered);
@@ -170,21 +188,31 @@ TickOutput Supervisor::tick(const TickInputs& in) noexcept {
   return out;
 }
 
+void Supervisor::reset_detector() noexcept {
+  detector_.reset();
+  recent_errors_.clear();
+}
+
 void Supervisor::step_detector(const Assessment& a, TickOutput& out) noexcept {
   if (!a.error_usable) {
-    detector_.reset();  // the window holds consecutive ticks only
+    reset_detector();  // the window holds consecutive ticks only
     return;
   }
-  const base::Result<detection::Detection> d = detector_.step(a.error);
+  if (recent_errors_.size() == config_.detector.window_size) {
+    double dropped = 0.0;
+    (void)recent_errors_.try_pop(dropped);
+  }
+  (void)recent_errors_.push(a.error);
+  const base::Result<detection::Detection> d = detector_.step(a.detector_input);
   if (!d.ok() || !d.value().ready) return;  // refusals cannot happen: assess() checked the range
   out.margin = d.value().margin;
   out.flags = static_cast<std::uint16_t>(out.flags | bit(TickFlag::detector_ready));
   if (d.value().fired) out.flags = static_cast<std::uint16_t>(out.flags | bit(TickFlag::detector_fired));
 }
 
-// The responder's smoothing history: the window without this tick's error, oldest first.
+// The responder's smoothing history: the window's whole-frame errors without this tick's, oldest first.
 void Supervisor::start_response(TransitionReason reason) noexcept {
-  const auto& window = detector_.window();
+  const auto& window = recent_errors_;
   const std::size_t before = window.empty() ? 0 : window.size() - 1;
   for (std::size_t k = 0; k < before; ++k) errors_before_[k] = window[k];
   responder_.begin(std::span<const double>(errors_before_.data(), before));
@@ -201,7 +229,7 @@ void Supervisor::step_response(const Assessment& a, hal::Action policy, TickOutp
     // The responder's own fallback differs per status (policy action on capacity_exceeded);
     // while it owned the actuators, only the safe action is safe.
     out.flags = static_cast<std::uint16_t>(out.flags | bit(TickFlag::responder_fault));
-    detector_.reset();
+    reset_detector();
     healthy_ticks_ = 0;
     enter(SupervisorState::failsafe, TransitionReason::responder_fault);
     out.action = hal::kSafeAction;

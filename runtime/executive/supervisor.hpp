@@ -14,6 +14,10 @@
 //                             already a monitoring tick (its action is the policy's).
 // The supervisor starts in failsafe: nothing is trusted before the inputs prove healthy.
 //
+// The detector watches config.signal: the whole frame's e_t (the paper's) or the corridor's,
+// over the mask of the path's curvature (yaw rate / speed from the vehicle's status). The
+// responder is always given the whole frame's e_t.
+//
 // Re-arm rule (the detector's window):
 //   - it holds the errors of consecutive ticks only: a tick without a usable e_t clears it;
 //   - it is frozen while responding (the responder got its contents at the trigger) and
@@ -29,6 +33,7 @@
 #include <cstdint>
 
 #include "algorithms/bo/responder.hpp"
+#include "algorithms/detection/corridor.hpp"
 #include "algorithms/detection/emergency_detector.hpp"
 #include "hal/base/ring_buffer.hpp"
 #include "hal/ports/clock.hpp"
@@ -81,6 +86,7 @@ class Supervisor {
   struct Assessment;  // this tick's inputs, judged
   Assessment assess(const TickInputs& inputs) noexcept;
   void step_detector(const Assessment& a, TickOutput& out) noexcept;
+  void reset_detector() noexcept;
   void start_response(TransitionReason reason) noexcept;
   void step_response(const Assessment& a, hal::Action policy, TickOutput& out) noexcept;
   void enter(SupervisorState to, TransitionReason reason) noexcept;
@@ -91,6 +97,7 @@ class Supervisor {
   SupervisorConfig config_{};
   detection::EmergencyDetector detector_;
   DetectorArming arming_;
+  detection::CorridorMasks corridor_masks_;  // built at configure when the signal is the corridor
 
   SupervisorState state_ = SupervisorState::failsafe;
   std::uint64_t tick_ = 0;
@@ -100,6 +107,9 @@ class Supervisor {
   bool have_sequence_ = false;
   std::uint32_t last_sequence_ = 0;
 
+  // The whole frame's e_t over the detector's window (the same ticks): the responder's
+  // smoothing history at a trigger.
+  base::RingBuffer<double, detection::EmergencyDetector::kMaxWindow> recent_errors_;
   std::array<double, detection::EmergencyDetector::kMaxWindow> errors_before_{};
   TelemetryRing telemetry_;
   std::uint64_t telemetry_overwritten_ = 0;

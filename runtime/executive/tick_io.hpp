@@ -51,15 +51,16 @@ const char* to_string(TickFlag flag) noexcept;
 TickFlag tick_flag(std::size_t index) noexcept;  // index < kTickFlagCount: the flag with bit `index`
 
 struct TickOutput {
-  std::uint64_t tick = 0;                                   // 0, 1, ... since configure()/reset()
-  hal::TimePoint now{};                                     // TickInputs::now
-  hal::Action action = hal::kSafeAction;                    // apply this; always in [0, 1]^2
-  double error = std::numeric_limits<double>::quiet_NaN();  // e_t; NaN when there was none
-  double margin = 0.0;                                      // the detector's margin (0 unless it ran with a full window)
-  std::uint32_t compute_us = 0;                             // the tick's own compute time (0 without a compute clock)
-  std::uint16_t response_step = 0;                          // i = 1..N when the responder ran this tick, else 0
-  std::uint16_t flags = 0;                                  // TickFlag bits
-  SupervisorState state = SupervisorState::failsafe;        // the state whose rule chose `action`
+  std::uint64_t tick = 0;                                            // 0, 1, ... since configure()/reset()
+  hal::TimePoint now{};                                              // TickInputs::now
+  hal::Action action = hal::kSafeAction;                             // apply this; always in [0, 1]^2
+  double error = std::numeric_limits<double>::quiet_NaN();           // e_t; NaN when there was none
+  double detector_input = std::numeric_limits<double>::quiet_NaN();  // the signal the detector watched (e_t or the corridor's)
+  double margin = 0.0;                                               // the detector's margin (0 unless it ran with a full window)
+  std::uint32_t compute_us = 0;                                      // the tick's own compute time (0 without a compute clock)
+  std::uint16_t response_step = 0;                                   // i = 1..N when the responder ran this tick, else 0
+  std::uint16_t flags = 0;                                           // TickFlag bits
+  SupervisorState state = SupervisorState::failsafe;                 // the state whose rule chose `action`
   base::Status responder_status = base::Status::ok;
 };
 

@@ -31,6 +31,7 @@ RunSpec run_spec(const CampaignConfig& config, const Scenario& scenario, const s
       throw std::runtime_error(scenario.source + ": no ULe for location " + std::string(1, scenario.location) + " in the thresholds");
     spec.ule = it->second;
   }
+  spec.detector = config.detector;
   spec.responder = responder;
   spec.bo = config.bo;
   spec.manual_trigger_distance_m = config.manual_trigger_distance_m;
@@ -52,16 +53,25 @@ std::vector<RunRecord> run_campaign(const CampaignConfig& config, const std::fun
     for (const auto& responder : config.responders)
       for (int r = 0; r < replications_of(config, s); ++r) specs.push_back(run_spec(config, s, responder, r));
   std::vector<RunRecord> records(specs.size());
-  // Workers take the next run by index, so the records keep the spec order.
+  run_with_models(
+      specs.size(), config.jobs, config.model_path,
+      [&](std::size_t k, ErrorModel& model) { records[k] = run_closed_loop(specs[k], model); }, progress);
+  return records;
+}
+
+void run_with_models(std::size_t count, unsigned jobs, const std::string& model_path,
+                     const std::function<void(std::size_t, ErrorModel&)>& work,
+                     const std::function<void(std::size_t, std::size_t)>& progress) {
+  // Workers take the next item by index, so results land in the callers' order.
   std::atomic<std::size_t> next{0}, done{0};
   std::atomic<bool> failed{false};
   std::mutex failure_mutex;
   std::string failure;
   auto worker = [&] {
     try {
-      auto model = model_io::load_observation_model(config.model_path);
-      for (std::size_t k = next++; k < specs.size() && !failed; k = next++) {
-        records[k] = run_closed_loop(specs[k], *model);
+      auto model = model_io::load_observation_model(model_path);
+      for (std::size_t k = next++; k < count && !failed; k = next++) {
+        work(k, *model);
         ++done;
       }
     } catch (const std::exception& e) {
@@ -71,15 +81,14 @@ std::vector<RunRecord> run_campaign(const CampaignConfig& config, const std::fun
     }
   };
   std::vector<std::thread> threads;
-  for (unsigned j = 0; j < std::max(1u, config.jobs); ++j) threads.emplace_back(worker);
-  while (done < specs.size() && !failed) {
-    progress(done, specs.size());
+  for (unsigned j = 0; j < std::max(1u, jobs); ++j) threads.emplace_back(worker);
+  while (done < count && !failed) {
+    progress(done, count);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
   for (auto& t : threads) t.join();
   if (failed) throw std::runtime_error(failure);
-  progress(specs.size(), specs.size());
-  return records;
+  progress(count, count);
 }
 
 Interval wilson_95(int successes, int trials) {

@@ -22,6 +22,8 @@ struct CampaignConfig {
   unsigned jobs = 2;
   std::string model_path;                   // .ermq or .safetensors, loaded once per thread
   std::map<char, double> ule;               // per location (Test 1)
+  DetectorSetup detector{};                 // RunSpec's: the rule and signal ULe applies to
+  std::string detector_name = "paper";      // for the reports: paper, product or a study candidate
   bo::ResponderConfig bo{};                 // the GP-UCB responder's free choices
   double manual_trigger_distance_m = -1.0;  // Test 2; negative: each scenario file's
   EndRule end_rule = EndRule::paper();      // RunSpec's
@@ -36,6 +38,13 @@ struct CampaignConfig {
 std::vector<RunRecord> run_campaign(const CampaignConfig& config, const std::function<void(std::size_t, std::size_t)>& progress);
 
 int replications_of(const CampaignConfig& config, const Scenario& scenario);
+
+// Calls work(k, model) for k = 0 .. count - 1 on `jobs` threads, each thread with its own model
+// loaded from `model_path`; `progress(done, count)` from the calling thread. The first failure
+// stops the rest and is thrown again as std::runtime_error.
+void run_with_models(std::size_t count, unsigned jobs, const std::string& model_path,
+                     const std::function<void(std::size_t, ErrorModel&)>& work,
+                     const std::function<void(std::size_t, std::size_t)>& progress);
 
 // The spec of one run of the campaign (the same for run_campaign and for re-running a run to
 // plot it).

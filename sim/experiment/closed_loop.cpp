@@ -30,7 +30,11 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
   executive::Supervisor supervisor(model, *responder);
   executive::SupervisorConfig config;
   // Test 2 never uses the detector: a threshold no extrapolation reaches.
+  config.detector = spec.detector.rule;
   config.detector.ule = spec.trigger == TriggerMode::detector ? spec.ule : detection::kUleNeverFires;
+  config.signal = spec.detector.signal;
+  config.corridor = spec.detector.corridor;
+  config.camera = {camera.horizontal_fov_deg, camera.mount_x_m, camera.mount_y_m, camera.mount_z_m, camera.pitch_deg};
   config.recovery_ticks = 1;
   config.arming = spec.arming;
   if (supervisor.configure(config) != base::Status::ok) throw std::runtime_error("invalid supervisor configuration");
@@ -64,6 +68,7 @@ RunRecord run_closed_loop(const RunSpec& spec, ErrorModel& model) {
     const auto start = std::chrono::steady_clock::now();
     const executive::TickOutput out = supervisor.tick(in);
     const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+    if (spec.on_tick) spec.on_tick(out, episode);
 
     const bool responding = out.response_step > 0;
     if (out.response_step == 1) {

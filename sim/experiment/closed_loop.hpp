@@ -15,6 +15,7 @@
 // start-up failsafe on the first healthy tick (recovery_ticks = 1): the run starts monitoring.
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -24,6 +25,8 @@
 #include "algorithms/bo/responder.hpp"
 #include "runtime/executive/detector_arming.hpp"
 #include "runtime/executive/observation_model.hpp"
+#include "runtime/executive/supervisor_config.hpp"
+#include "runtime/executive/tick_io.hpp"
 #include "sim/episode/episode.hpp"
 #include "sim/scenario/scenario.hpp"
 #include "sim/vehicle/vehicle_params.hpp"
@@ -36,6 +39,14 @@ using ErrorModel = executive::ObservationModel;
 enum class TriggerMode : std::uint8_t { detector,
                                         manual };
 
+// The detector beyond its threshold (issue 28): its rule and the signal it watches. The default
+// is the paper's rule on the whole frame; `rule.ule` is ignored (RunSpec::ule is the location's).
+struct DetectorSetup {
+  detection::DetectorConfig rule{};
+  executive::DetectorSignal signal = executive::DetectorSignal::whole_frame;
+  detection::CorridorConfig corridor{};
+};
+
 struct RunSpec {
   const Scenario* scenario = nullptr;
   std::uint64_t seed = 1;
@@ -43,6 +54,7 @@ struct RunSpec {
   double target_speed_kmh = 20.0;
   TriggerMode trigger = TriggerMode::detector;
   double ule = 0.0;          // detector threshold (Test 1)
+  DetectorSetup detector{};  // the rule and signal ULe applies to
   std::string responder;     // a name of sim::responder_registry(), e.g. bo
   bo::ResponderConfig bo{};  // the GP-UCB responder's settings (its seed is set per run)
   // Test 2's trigger, along the lane, centre to centre; negative: the scenario file's. Another
@@ -62,6 +74,9 @@ struct RunSpec {
   // do to the detector's false alarms; the car still collides with them.
   bool camera_sees_poles = true;
   bool keep_path = false;  // copy the episode's time series into RunRecord::path (for plots)
+  // Called after every tick with the supervisor's output and the episode before its step (the
+  // detector study records its series so: drive_series.hpp).
+  std::function<void(const executive::TickOutput&, const Episode&)> on_tick;
 };
 
 struct RunRecord {

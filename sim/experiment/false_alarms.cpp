@@ -1,5 +1,6 @@
 #include "sim/experiment/false_alarms.hpp"
 
+#include <chrono>
 #include <iomanip>
 #include <map>
 
@@ -9,13 +10,16 @@ namespace erm::sim {
 namespace {
 
 struct Tally {
-  int drives = 0, fired = 0;
+  int drives = 0, fired = 0, responses = 0;
+  double hours = 0.0;
   std::vector<double> first_fire_m;
   FalseAlarms row(std::string label) const {
-    return {std::move(label), drives, fired, cli::summarize(first_fire_m).median};
+    return {std::move(label), drives, fired, responses, hours, cli::summarize(first_fire_m).median};
   }
   void add(const RunRecord& r) {
     ++drives;
+    responses += r.responses;
+    hours += static_cast<double>(r.ticks) * std::chrono::duration<double>(hal::kTickPeriod).count() / 3600.0;
     if (!r.triggered) return;
     ++fired;
     first_fire_m.push_back(r.at_trigger.along_lane_m);
@@ -49,7 +53,8 @@ void write_false_alarms_markdown(std::ostream& out, const std::vector<FalseAlarm
   for (const FalseAlarms& r : rows) {
     const Interval ci = wilson_95(r.fired, r.drives);
     out << "| " << r.label << " | " << r.drives << " | " << r.fired << " | " << std::fixed << std::setprecision(0)
-        << r.fired_pct() << " (" << 100 * ci.lo << "–" << 100 * ci.hi << ") | ";
+        << r.fired_pct() << " (" << 100 * ci.lo << "–" << 100 * ci.hi << ") | " << std::setprecision(1) << r.per_hour()
+        << " (" << r.responses << " in " << std::setprecision(2) << r.hours << " h) | ";
     if (r.fired > 0) out << std::setprecision(1) << r.first_fire_centre_m_p50;
     else out << "–";
     out << " |\n";
@@ -57,10 +62,12 @@ void write_false_alarms_markdown(std::ostream& out, const std::vector<FalseAlarm
 }
 
 void print_false_alarms(std::ostream& out, const std::vector<FalseAlarms>& rows) {
-  out << "False alarms on nominal drives (obstacle unseen, no response; target <= " << kFalseAlarmTargetPct << " %)\n";
+  out << "False alarms on nominal drives (obstacle unseen, no response; targets <= " << kFalseAlarmTargetPct << " % of drives, <= "
+      << kFalseAlarmTargetPerHour << " an hour)\n";
   for (const FalseAlarms& r : rows) {
     out << std::left << std::setw(16) << r.label << std::right << std::fixed << std::setprecision(1) << std::setw(6)
-        << r.fired_pct() << " %  (" << r.fired << " of " << r.drives << ")";
+        << r.fired_pct() << " %  (" << r.fired << " of " << r.drives << "), " << r.per_hour() << " an hour (" << r.responses
+        << " in " << std::setprecision(2) << r.hours << " h)" << std::setprecision(1);
     if (r.fired > 0) out << ", first firing median " << r.first_fire_centre_m_p50 << " m before the obstacle's place";
     out << "\n";
   }

@@ -239,7 +239,7 @@ CampaignSummary summarise(const CampaignConfig& config, const std::vector<RunRec
 void print_table(std::ostream& out, const CampaignConfig& config, const CampaignSummary& s,
                  const std::vector<RunRecord>& records) {
   out << "Success % (Wilson 95 % interval), " << target_speed_kmh(config.test) << " km/h, "
-      << (manual_trigger(config.test) ? "manual trigger" : "detector trigger") << "\n";
+      << (manual_trigger(config.test) ? "manual trigger" : "detector trigger (" + config.detector_name + ")") << "\n";
   out << std::left << std::setw(10) << "scenario";
   for (const auto& r : s.responders) out << std::setw(22) << r;
   out << "paper: BO+GP  random\n";
@@ -351,7 +351,8 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
       .field("trigger", manual_trigger(config.test) ? "manual" : "detector").field("seed", config.seed)
       .field("model", config.model_path).field("wall_s", wall_s)
       .field("manual_trigger_distance_m", config.manual_trigger_distance_m)
-      .field("end_rule", config.end_rule.passing_ends ? "paper" : "first-campaign");
+      .field("end_rule", config.end_rule.passing_ends ? "paper" : "first-campaign")
+      .field("detector", manual_trigger(config.test) ? "manual" : config.detector_name);
   // clang-format on
   // clang-format off
   json.key("actuators").begin_object().field("throttle_lag_s", config.vehicle.throttle_lag_s)
@@ -379,7 +380,13 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
         .field("trigger_centre_m_p50", centre.median).field("trigger_bumper_gap_m_p50", gap.median);
     // clang-format on
     const auto rates = early_error_rates(records, s.responders[j], -1);
-    json.field("early_error_rate_p50", rates.empty() ? 0.0 : cli::quantile_sorted(rates, 0.5)).end_object();
+    json.field("early_error_rate_p50", rates.empty() ? 0.0 : cli::quantile_sorted(rates, 0.5));
+    const TriggerShares t = trigger_shares(records, s.responders[j]);
+    // clang-format off
+    json.key("first_triggers").begin_object().field("none", t.none).field("under_4m", t.close).field("4_to_20m", t.target)
+        .field("20m_or_more", t.far).end_object();
+    // clang-format on
+    json.end_object();
   }
   json.end_object();
   if (const auto held = held_actions(s, records); !held.empty()) {
@@ -401,7 +408,8 @@ void write_json(std::ostream& os, const CampaignConfig& config, const CampaignSu
     for (const FalseAlarms& f : s.false_alarms)
       // clang-format off
       json.begin_object().field("approach", f.label).field("drives", f.drives).field("fired", f.fired)
-          .field("fired_pct", f.fired_pct()).field("first_fire_centre_m_p50", f.first_fire_centre_m_p50).end_object();
+          .field("fired_pct", f.fired_pct()).field("responses", f.responses).field("hours", f.hours).field("per_hour", f.per_hour())
+          .field("first_fire_centre_m_p50", f.first_fire_centre_m_p50).end_object();
     // clang-format on
     json.end_array();
   }

@@ -32,6 +32,27 @@ parts = [d[k] for k in ("heap_model_bytes", "heap_responder_bytes", "heap_ports_
 assert d["startup"] == "complete" and all(p > 0 for p in parts), d
 assert d["heap_model_bytes"] >= os.path.getsize("runtime/models/vae.ermq") // 2, d
 assert sum(parts) <= d["heap_in_use_bytes"] and d["sizeof_ecu_bytes"] <= d["heap_node_bytes"], d' "$json"
+# The detector: the product's by default (the file and the built-in defaults agree), the paper's
+# selectable, and the options beyond the paper validated with one-line errors.
+for conf_or_not in "--config $conf" ""; do
+  table=$("$bin" $conf_or_not --print-config)
+  for row in "detector.signal = corridor" "detector.rule = persistence" "detector.persist_count = 3" "detector.persist_window = 3" "detector.median = 1"; do
+    check "the product's detector${conf_or_not:+ (erm-ecu.conf)}: $row" grep -qF "$row" <<<"$table"
+  done
+done
+out=$("$bin" --set detector.ule=30,detector.signal=whole_frame,detector.rule=extrapolate --check 2>/dev/null); status=$?
+check "the paper's detector: start-up complete" test "$status" -eq 0
+err=$("$bin" --set detector.ule=3,detector.median=4 --check 2>&1 >/dev/null)
+check "an even median: one line naming detector.median" one_line_naming "$err" detector.median "odd"
+err=$("$bin" --set detector.ule=3,detector.persist_count=4 --check 2>&1 >/dev/null)
+check "k above n: one line naming detector.persist_count" one_line_naming "$err" detector.persist_count "detector.persist_window"
+err=$("$bin" --set detector.ule=3,detector.persist_window=20 --check 2>&1 >/dev/null)
+check "n above M: one line naming detector.persist_window" one_line_naming "$err" detector.persist_window "detector.window"
+err=$("$bin" --set detector.ule=3,detector.signal=lane --check 2>&1 >/dev/null)
+check "an unknown signal: one line naming the choices" one_line_naming "$err" detector.signal "corridor|whole_frame"
+err=$("$bin" --set detector.ule=3,corridor.half_width=0 --check 2>&1 >/dev/null)
+check "a corridor of no width: one line naming corridor.half_width" one_line_naming "$err" corridor.half_width "[0.1, 10]"
+
 err=$("$bin" --config "$conf" --check 2>&1 >/dev/null); status=$?
 check "check without a ULe: exit 1" test "$status" -eq 1
 check "check without a ULe: one line naming detector.ule" one_line_naming "$err" detector.ule "not set"

@@ -82,7 +82,8 @@ out=$("$model_bin" infer --model "$work/m.ermq" --image "$work/frame.png" --json
 check "int8 infer JSON" grep -qE '"precision": "int8"' <<<"$out"
 mkdir -p "$work/one"
 cp "$scenarios/scenario_1.json" "$work/one/"
-printf '{"format": "erm-thresholds/1", "locations": {"A": {"ule": 300}}}\n' >"$work/thresholds.json"
+# The paper's ULe and the product default's (with the block naming the detector it is for).
+printf '{"format": "erm-thresholds/1", "product_detector": {"signal": "corridor", "rule": "persistence", "window_size": 15, "median_window": 1, "persistence_count": 3, "persistence_window": 3}, "locations": {"A": {"ule": 300, "ule_product": 300}}}\n' >"$work/thresholds.json"
 "$sim_bin" error-profile --model "$work/m.safetensors" --int8 "$work/m.ermq" --scenarios "$work/one" --runs 1 \
   --thresholds "$work/thresholds.json" --out-dir "$work/profile" 2>/dev/null
 check "profile figures" test -s "$work/profile/error_vs_distance.png" -a -s "$work/profile/reconstructions.png"

@@ -21,8 +21,8 @@ table=$("$bin" --config runtime/ecu/erm-ecu.conf --print-config)
 for name in model.path detector.ule detector.window detector.arm_when_steady failsafe.vehicle_timeout_ms response.responder response.length_scale failsafe.policy_timeout_ms loop.period_ms rt.fifo_priority; do
   check "print-config lists $name" grep -qF "$name = " <<<"$table"
 done
-ule_a=$(python3 -c 'import json; print("%.4g" % json.load(open("runtime/models/vae.thresholds.json"))["locations"]["A"]["ule"])')
-check "print-config: ULe of location A from the thresholds file ($ule_a)" grep -qF "detector.ule = $ule_a" <<<"$table"
+ule_a=$(python3 -c 'import json; print(repr(json.load(open("runtime/models/vae.thresholds.json"))["locations"]["A"]["ule_product"]))')
+check "print-config: the product detector's ULe of location A from the thresholds file ($ule_a)" grep -qF "detector.ule = $ule_a" <<<"$table"
 
 # A run: scenario 1 with full brake at the detector's trigger, lockstep.
 out=$("$bin" --config runtime/ecu/erm-ecu.conf --set response.responder=brake --scenario 1 --json \
@@ -142,19 +142,33 @@ check "thresholds is a directory: one line naming it" one_line_naming "$err" "$w
 err=$( (ulimit -v 2000000; timeout 20 "$bin" --scenario /dev/zero) 2>&1 >/dev/null)
 check "scenario /dev/zero: refused at once" one_line_naming "$err" /dev/zero "not a regular file"
 
-# The thresholds file: its format, detector.ule's range, and the scenario's location.
-printf '{"format": "erm-thresholds/1", "locations": {"B": {"ule": 40}}}\n' > "$work/only_b.json"
+# The thresholds file: its format, detector.ule's range, the scenario's location, and the
+# product detector's block (the ULe belongs to the detector it was calibrated for).
+block='"product_detector": {"name": "corridor+persist3of3", "signal": "corridor", "rule": "persistence", "window_size": 15, "median_window": 1, "persistence_count": 3, "persistence_window": 3}'
+printf '{"format": "erm-thresholds/1", %s, "locations": {"B": {"ule_product": 4}}}\n' "$block" > "$work/only_b.json"
 err=$("$bin" --scenario 1 --thresholds "$work/only_b.json" 2>&1 >/dev/null); status=$?
 check "thresholds without the scenario's location: exit 1" test "$status" -eq 1
 check "thresholds without the scenario's location: one line naming file and location" \
   one_line_naming "$err" only_b.json "no location 'A'"
 check "thresholds without the scenario's location: not map::at" lacks "$err" "map::at"
-printf '{"format": "erm-thresholds/1", "locations": {"A": {"ule": 20000}}}\n' > "$work/huge.json"
+printf '{"format": "erm-thresholds/1", %s, "locations": {"A": {"ule_product": 20000}}}\n' "$block" > "$work/huge.json"
 err=$("$bin" --scenario 1 --thresholds "$work/huge.json" 2>&1 >/dev/null); status=$?
-check "ULe beyond detector.ule's range: refused naming the field" one_line_naming "$err" huge.json locations.A.ule "[0, 12288]"
-printf '{"locations": {"A": {"ule": 40}}}\n' > "$work/no_format.json"
+check "ULe beyond detector.ule's range: refused naming the field" one_line_naming "$err" huge.json locations.A.ule_product "[0, 12288]"
+printf '{"locations": {"A": {"ule_product": 4}}}\n' > "$work/no_format.json"
 err=$("$bin" --scenario 1 --thresholds "$work/no_format.json" 2>&1 >/dev/null)
 check "thresholds without format: refused" one_line_naming "$err" no_format.json "missing field 'format'"
+printf '{"format": "erm-thresholds/1", %s, "locations": {"A": {"ule_product": 4}}}\n' "${block/\"persistence_count\": 3/\"persistence_count\": 2}" > "$work/other_detector.json"
+err=$("$bin" --scenario 1 --thresholds "$work/other_detector.json" 2>&1 >/dev/null); status=$?
+check "thresholds calibrated for another detector: exit 1" test "$status" -eq 1
+check "thresholds calibrated for another detector: one line naming the field" \
+  one_line_naming "$err" other_detector.json product_detector.persistence_count "re-calibrate"
+printf '{"format": "erm-thresholds/1", "locations": {"A": {"ule": 40}}}\n' > "$work/no_block.json"
+err=$("$bin" --scenario 1 --thresholds "$work/no_block.json" 2>&1 >/dev/null)
+check "product thresholds without their block: refused" one_line_naming "$err" no_block.json "missing field 'product_detector'"
+table=$("$bin" --scenario 1 --thresholds "$work/no_block.json" --set detector.signal=whole_frame,detector.rule=extrapolate --print-config 2>&1)
+check "the paper's rule reads the key ule (no block needed)" grep -qF "detector.ule = 40" <<<"$table"
+err=$("$bin" --scenario 1 --set detector.median=5 2>&1 >/dev/null)
+check "a detector the file has no ULe for: one line naming detector.ule" one_line_naming "$err" detector.ule "not set"
 
 # --set refuses a name given twice, as the file does.
 err=$("$bin" --set detector.window=15,detector.window=16 2>&1 >/dev/null); status=$?

@@ -30,7 +30,8 @@ for k in sys.argv[2].split("."): v = v.get(k) if isinstance(v, dict) else None
 print(json.dumps(v))' "$1" "$2"
 }
 
-# ule_at LOCATION: the calibrated ULe of a location (A..E), as erm-sim reads it.
+# ule_at LOCATION: the calibrated ULe of a location (A..E) for erm-ecu's default detector (the
+# product's: key ule_product), as erm-sim reads it.
 ule_at() {
-  python3 -c 'import json,sys; print(repr(json.load(open("runtime/models/vae.thresholds.json"))["locations"][sys.argv[1]]["ule"]))' "$1"
+  python3 -c 'import json,sys; print(repr(json.load(open("runtime/models/vae.thresholds.json"))["locations"][sys.argv[1]]["ule_product"]))' "$1"
 }

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "algorithms/calibration/block_maxima.hpp"
 #include "algorithms/calibration/burr.hpp"
 #include "algorithms/calibration/distribution.hpp"
 #include "algorithms/calibration/lognormal.hpp"
@@ -562,4 +563,58 @@ TEST_CASE("a large sample is fitted on levels and lands where a search of the wh
   CHECK(std::is_sorted(reported.begin(), reported.end()));
   CHECK(reported.front() >= 0.0);
   CHECK(reported.back() <= 1.0);
+}
+
+// ---- block maxima (issue 28): a Gumbel fit to per-drive maxima, and the level for a rate ----
+
+TEST_CASE("gumbel: the fit recovers the parameters of a large sample drawn from it") {
+  const erm::calibration::Gumbel truth{10.0, 2.0};
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(1e-12, 1.0 - 1e-12);
+  std::vector<double> x(20000);
+  for (double& v : x) v = truth.quantile(u(rng));
+  const auto fit = erm::calibration::fit_gumbel(x);
+  REQUIRE(fit.ok());
+  REQUIRE(fit->location == Approx(10.0).margin(0.05));
+  REQUIRE(fit->scale == Approx(2.0).margin(0.04));
+}
+
+TEST_CASE("gumbel: the fit is the likelihood's stationary point (finite differences)") {
+  const std::vector<double> x{3.1, 4.7, 2.2, 5.9, 3.3, 8.0, 4.1, 3.9, 6.5, 2.8, 4.4};
+  const auto fit = erm::calibration::fit_gumbel(x);
+  REQUIRE(fit.ok());
+  auto loglik = [&](double mu, double beta) {
+    double l = 0.0;
+    for (double v : x) {
+      const double z = (v - mu) / beta;
+      l += -std::log(beta) - z - std::exp(-z);
+    }
+    return l;
+  };
+  const double h = 1e-5, mu = fit->location, beta = fit->scale;
+  REQUIRE((loglik(mu + h, beta) - loglik(mu - h, beta)) / (2 * h) == Approx(0.0).margin(1e-6));
+  REQUIRE((loglik(mu, beta + h) - loglik(mu, beta - h)) / (2 * h) == Approx(0.0).margin(1e-6));
+  // And a maximum: every neighbour is lower.
+  for (const double dm : {-0.1, 0.1})
+    for (const double db : {-0.1, 0.1}) REQUIRE(loglik(mu + dm, beta + db) < loglik(mu, beta));
+}
+
+TEST_CASE("gumbel: the level for a rate is exceeded by a block's maximum with rate x block length") {
+  const erm::calibration::Gumbel g{5.0, 1.5};
+  // 1 an hour, blocks of 12 s: p = 1/300.
+  const auto level = erm::calibration::level_for_rate(g, 1.0, 12.0 / 3600.0);
+  REQUIRE(level.ok());
+  REQUIRE(1.0 - g.cdf(level.value()) == Approx(1.0 / 300.0).epsilon(1e-9));
+  // By hand: mu - beta ln(-ln(1 - p)).
+  REQUIRE(level.value() == Approx(5.0 - 1.5 * std::log(-std::log(1.0 - 1.0 / 300.0))).epsilon(1e-12));
+  // Capped at p = 0.5: the median.
+  REQUIRE(erm::calibration::level_for_rate(g, 1e6, 1.0).value() == Approx(g.quantile(0.5)));
+}
+
+TEST_CASE("gumbel: bad samples and rates are refused with a message") {
+  REQUIRE_FALSE(erm::calibration::fit_gumbel(std::vector<double>{1.0, 2.0}).ok());
+  REQUIRE_FALSE(erm::calibration::fit_gumbel(std::vector<double>{3.0, 3.0, 3.0}).ok());
+  REQUIRE(erm::calibration::fit_gumbel(std::vector<double>{1.0, std::nan(""), 2.0, 3.0}).error() == "a maximum is not finite");
+  REQUIRE_FALSE(erm::calibration::level_for_rate({0.0, 1.0}, 0.0, 1.0).ok());
+  REQUIRE_FALSE(erm::calibration::level_for_rate({0.0, 1.0}, 1.0, -1.0).ok());
 }

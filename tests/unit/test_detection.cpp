@@ -178,7 +178,7 @@ TEST_CASE("detector cannot fire before the window is full") {
   REQUIRE_FALSE(d.step(12000.0).value().ready);
 }
 
-TEST_CASE("detector refuses non-finite and impossible errors without storing them") {
+TEST_CASE("detector refuses non-finite and impossible values without storing them") {
   EmergencyDetector d;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
@@ -186,10 +186,12 @@ TEST_CASE("detector refuses non-finite and impossible errors without storing the
   REQUIRE(d.step(nan).status() == Status::not_finite);
   REQUIRE(d.step(inf).status() == Status::not_finite);
   REQUIRE(d.step(-inf).status() == Status::not_finite);
-  REQUIRE(d.step(-0.5).status() == Status::invalid_argument);
-  REQUIRE(d.step(12288.5).status() == Status::invalid_argument);  // above 12,288 values x 1
+  REQUIRE(d.step(-12288.5).status() == Status::invalid_argument);  // a residual beyond any e_t
+  REQUIRE(d.step(12288.5).status() == Status::invalid_argument);   // above 12,288 values x 1
   REQUIRE(d.window().size() == 1);
   REQUIRE(d.step(12288.0).ok());
+  REQUIRE(d.step(-0.5).ok());  // a residual below the nominal baseline
+  REQUIRE(d.window().size() == 3);
 }
 
 TEST_CASE("detector configuration is validated and a bad one changes nothing") {
@@ -210,6 +212,151 @@ TEST_CASE("detector configuration is validated and a bad one changes nothing") {
   REQUIRE(d.config().window_size == 15);
   REQUIRE(d.configure({3, 1, 1, 0.0}) == Status::ok);  // the smallest legal detector
   REQUIRE(d.configure({64, 100, 100, 35.0}) == Status::ok);
+}
+
+// ---- beyond the paper (issue 28): the running median and the persistence rule ----
+
+static DetectorConfig persistence_config(std::size_t k, std::size_t n, double ule, std::size_t median = 1) {
+  DetectorConfig c;
+  c.rule = erm::detection::DetectionRule::persistence;
+  c.persistence_count = k;
+  c.persistence_window = n;
+  c.ule = ule;
+  c.median_window = median;
+  return c;
+}
+
+TEST_CASE("detector: a median of 5 removes a 2-tick spike and keeps a lasting rise, worked by hand") {
+  DetectorConfig c;
+  c.median_window = 5;
+  EmergencyDetector d;
+  REQUIRE(d.configure(c) == Status::ok);
+  // 10 10 10 10 50 50 10 10 10 ...: every window of 5 holds at most two 50s, so every median is 10.
+  std::vector<double> spike(40, 10.0);
+  spike[20] = spike[21] = 50.0;
+  for (double e : spike) REQUIRE(d.step(e).ok());
+  for (std::size_t i = 0; i < d.window().size(); ++i) REQUIRE(d.window()[i] == 10.0);
+  // A rise that lasts: the medians follow it two ticks late (the middle of the last 5).
+  d.reset();
+  const std::vector<double> rise{10, 10, 10, 10, 10, 20, 30, 40, 50, 60};
+  std::vector<double> medians;
+  for (double e : rise) {
+    REQUIRE(d.step(e).ok());
+    if (!d.window().empty()) medians.push_back(d.window().back());
+  }
+  REQUIRE(medians == std::vector<double>{10, 10, 10, 20, 30, 40});
+}
+
+TEST_CASE("detector: the median's window delays readiness by W - 1 ticks") {
+  DetectorConfig c;
+  c.median_window = 5;
+  EmergencyDetector d;
+  REQUIRE(d.configure(c) == Status::ok);
+  for (int i = 0; i < 15 + 4 - 1; ++i) REQUIRE_FALSE(d.step(30.0).value().ready);
+  REQUIRE(d.step(30.0).value().ready);
+}
+
+TEST_CASE("detector: a median of 1 is the paper's rule, margin for margin") {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> e(10.0, 60.0);
+  EmergencyDetector paper, median1;
+  DetectorConfig c;
+  c.median_window = 1;
+  REQUIRE(paper.configure(DetectorConfig{}) == Status::ok);
+  REQUIRE(median1.configure(c) == Status::ok);
+  for (int i = 0; i < 2000; ++i) {
+    const double x = e(rng);
+    REQUIRE(paper.step(x).value().margin == median1.step(x).value().margin);
+  }
+}
+
+TEST_CASE("detector: persistence fires when k of the last n exceed ULe, worked by hand") {
+  // ULe 35; the last three values 34 36 36: two exceed.
+  const std::vector<double> series{30, 30, 30, 30, 30, 30, 30, 30, 30, 30, 30, 30, 34, 36, 36};
+  struct Case {
+    std::size_t k, n;
+    bool fires;
+    double margin;  // the k-th largest of the last n, minus 35
+  };
+  const Case cases[] = {
+      {3, 3, false, -1.0},  // 34 is the 3rd largest
+      {2, 3, true, 1.0},    // 36
+      {1, 1, true, 1.0},
+      {3, 4, false, -1.0},  // 36 36 34 30: the 3rd largest is 34
+      {4, 4, false, -5.0},
+  };
+  for (const Case& c : cases) {
+    EmergencyDetector d;
+    REQUIRE(d.configure(persistence_config(c.k, c.n, 35.0)) == Status::ok);
+    const auto last = run(d, series);
+    CAPTURE(c.k, c.n);
+    REQUIRE(last.ready);
+    REQUIRE(last.fired == c.fires);
+    REQUIRE(last.margin == Approx(c.margin).margin(1e-12));
+  }
+}
+
+TEST_CASE("detector: persistence agrees with counting the exceedances, on random series") {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> e(20.0, 50.0);
+  for (std::size_t n = 1; n <= 15; ++n)
+    for (std::size_t k = 1; k <= n; ++k) {
+      EmergencyDetector d;
+      REQUIRE(d.configure(persistence_config(k, n, 35.0)) == Status::ok);
+      std::vector<double> seen;
+      for (int i = 0; i < 200; ++i) {
+        const double x = e(rng);
+        seen.push_back(x);
+        const auto r = d.step(x).value();
+        if (!r.ready) continue;
+        std::size_t over = 0;
+        for (std::size_t j = seen.size() - n; j < seen.size(); ++j) over += seen[j] > 35.0 ? 1 : 0;
+        CAPTURE(n, k, i);
+        REQUIRE(r.fired == (over >= k));
+      }
+    }
+}
+
+TEST_CASE("detector: persistence after a median ignores a 2-tick spike that the paper's rule fires on") {
+  std::vector<double> spike(40, 20.0);
+  spike[30] = spike[31] = 80.0;
+  EmergencyDetector paper, robust;
+  REQUIRE(paper.configure({15, 7, 3, 35.0}) == Status::ok);
+  REQUIRE(robust.configure(persistence_config(3, 3, 35.0, 5)) == Status::ok);
+  bool paper_fired = false, robust_fired = false;
+  for (double e : spike) {
+    paper_fired = paper.step(e).value().fired || paper_fired;
+    robust_fired = robust.step(e).value().fired || robust_fired;
+  }
+  REQUIRE(paper_fired);
+  REQUIRE_FALSE(robust_fired);
+}
+
+TEST_CASE("detector configuration beyond the paper is validated") {
+  EmergencyDetector d;
+  DetectorConfig c;
+  c.median_window = 4;  // even: no middle
+  REQUIRE(d.configure(c) == Status::invalid_argument);
+  c.median_window = 11;  // above kMaxMedianWindow
+  REQUIRE(d.configure(c) == Status::invalid_argument);
+  REQUIRE(d.configure(persistence_config(0, 3, 35.0)) == Status::invalid_argument);   // k = 0
+  REQUIRE(d.configure(persistence_config(4, 3, 35.0)) == Status::invalid_argument);   // k > n
+  REQUIRE(d.configure(persistence_config(3, 16, 35.0)) == Status::invalid_argument);  // n > M
+  REQUIRE(d.config().median_window == 1);
+  REQUIRE(d.configure(persistence_config(15, 15, 35.0, 9)) == Status::ok);
+}
+
+TEST_CASE("detector steps beyond the paper allocate nothing") {
+  EmergencyDetector d;
+  REQUIRE(d.configure(persistence_config(6, 10, 35.0, 9)) == Status::ok);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> e(20.0, 50.0);
+  std::vector<double> errors(10000);
+  for (double& x : errors) x = e(rng);
+  volatile double sink = 0.0;
+  erm::test::AllocationScope scope;
+  for (double x : errors) sink = sink + d.step(x).value().margin;
+  REQUIRE(scope.allocations() == 0);
 }
 
 TEST_CASE("detector steps allocate nothing") {

@@ -52,7 +52,7 @@ executive::ObservationModel& shipped_model() {
 // erm-ecu's configuration as shipped, with the ULe of the scenario's location.
 ecu::EcuConfig config_for(const sim::Scenario& s) {
   ecu::EcuConfig config;
-  config.supervisor.detector.ule = sim::read_threshold(ERM_THRESHOLDS_PATH, s.location);
+  config.supervisor.detector.ule = sim::read_threshold(ERM_THRESHOLDS_PATH, s.location, sim::ule_key_for(config.supervisor));
   REQUIRE(ecu::validate(config).empty());
   return config;
 }

@@ -39,7 +39,14 @@ class FakeObservation final : public ObservationModel {
     if (allocate) sink = std::vector<int>(8, 1);
     return next;
   }
+  // The corridor's e_t: `next_region`, and the size of the mask it was asked for.
+  base::Result<double> region_error(const hal::Image&, const detection::PixelMask& region) noexcept override {
+    last_region_pixels = region.count();
+    return next_region;
+  }
   base::Result<double> next = kNominal;
+  base::Result<double> next_region = 1.0;
+  std::size_t last_region_pixels = 0;
   int calls = 0;
   drivers::SimulatedClock* clock = nullptr;
   hal::Duration charge{};
@@ -98,6 +105,7 @@ struct Bench {
   hal::Duration frame_age{};
   hal::Duration policy_age{};
   double speed_mps = 5.56;  // cruising at 20 km/h
+  double yaw_rate_radps = 0.0;
   hal::Duration vehicle_age{};
 
   TickInputs inputs() {
@@ -112,6 +120,7 @@ struct Bench {
     in.policy_timestamp = now - policy_age;
     in.manual_trigger = trigger;
     in.vehicle.speed_mps = speed_mps;
+    in.vehicle.yaw_rate_radps = yaw_rate_radps;
     in.vehicle_timestamp = now - vehicle_age;
     return in;
   }
@@ -798,4 +807,79 @@ TEST_CASE("arming: a stale or implausible vehicle status is a fault only while t
   const TickOutput fire = c->tick_until_responding(kHigh);
   REQUIRE_FALSE(has(fire.flags, TickFlag::vehicle_stale));
   REQUIRE(has(fire.flags, TickFlag::detector_armed));
+}
+
+// ---- the detector beyond the paper (issue 28) ----
+
+TEST_CASE("corridor signal: the detector watches the corridor's e_t, of the path's curvature; the responder the whole frame's", "[supervisor][corridor]") {
+  SupervisorConfig c = test_config();
+  c.signal = DetectorSignal::corridor;
+  c.detector.ule = 2.0;  // on the corridor's e_t
+  auto b = std::make_unique<Bench>(c);
+  b->recover();
+  // Straight: the straight corridor's mask; the detector's input is the corridor's e_t.
+  b->model.next_region = 1.0;
+  TickOutput out = b->tick(kHigh);  // the whole frame's e_t is high, the corridor's is not
+  const std::size_t straight = b->model.last_region_pixels;
+  REQUIRE(out.error == kHigh);
+  REQUIRE(out.detector_input == 1.0);
+  detection::CorridorMasks bank;
+  bank.build(c.camera, c.corridor);
+  REQUIRE(straight == bank.for_curvature(0.0).count());
+  // Turning left at 0.2 rad/s and 5.56 m/s: curvature 0.036, its bin's mask.
+  b->yaw_rate_radps = 0.2;
+  (void)b->tick(kHigh);
+  REQUIRE(b->model.last_region_pixels == bank.for_curvature(0.2 / 5.56).count());
+  REQUIRE(b->model.last_region_pixels != straight);
+  // The whole frame's e_t never fires it; the corridor's does, and the responder's history is
+  // the whole frame's errors.
+  b->yaw_rate_radps = 0.0;
+  for (int k = 0; k < 40; ++k) REQUIRE(b->tick(kHigh).state == SupervisorState::monitoring);
+  b->model.next_region = 5.0;
+  (void)b->tick_until_responding(kHigh);
+  REQUIRE(b->responder.begins == 1);
+  REQUIRE_FALSE(b->responder.before.empty());
+  for (double e : b->responder.before) REQUIRE(e == kHigh);
+  REQUIRE(b->responder.last_error == kHigh);
+}
+
+TEST_CASE("corridor signal: a model without region errors is an observation fault", "[supervisor][corridor]") {
+  SupervisorConfig c = test_config();
+  c.signal = DetectorSignal::corridor;
+  auto b = std::make_unique<Bench>(c);
+  b->recover();
+  b->model.next_region = Status::invalid_argument;
+  const TickOutput out = b->tick(kNominal);
+  REQUIRE(out.state == SupervisorState::failsafe);
+  REQUIRE(has(out.flags, TickFlag::observation_fault));
+}
+
+TEST_CASE("arming with the detectors beyond the paper: no firing before the window is steady, none again on the same rise", "[supervisor][arming]") {
+  SupervisorConfig c = test_config();
+  c.detector.rule = detection::DetectionRule::persistence;
+  c.detector.persistence_count = 3;
+  c.detector.persistence_window = 3;
+  c.detector.median_window = 5;
+  auto b = std::make_unique<Bench>(c);
+  // High from the very first tick: the start-up failsafe, then M steady ticks (and the median's
+  // W - 1) before the first response: never earlier.
+  std::size_t first = 0;
+  for (std::size_t k = 0; k < 100; ++k) {
+    if (b->tick(kHigh).state == SupervisorState::responding) {
+      first = k;
+      break;
+    }
+  }
+  REQUIRE(first >= c.recovery_ticks - 1 + c.detector.window_size - 1);
+  // After the response (N ticks) the same high error refills the window: the next response
+  // starts on the (M + W - 1)-th monitoring tick, the first with a full window, not at once.
+  std::size_t ticks = 0;
+  while (b->supervisor.state() == SupervisorState::responding) {
+    (void)b->tick(kHigh);
+    ++ticks;
+  }
+  REQUIRE(ticks == c.response_steps);  // N - 1 more response steps, then the first monitoring tick
+  std::size_t monitoring = 1;
+  while (b->tick(kHigh).state != SupervisorState::responding && monitoring < 100) ++monitoring;
+  REQUIRE(monitoring + 1 == c.detector.window_size + c.detector.median_window - 1);
 }

@@ -53,3 +53,29 @@ TEST_CASE("thresholds: format, range and missing locations are one-line errors n
   CHECK(error_of([] { read_threshold(kPath, 'C'); }) == kPath + ": locations: no location 'C' (the scenario's), key 'ule'");
   std::remove(kPath.c_str());
 }
+
+TEST_CASE("thresholds: the product default's ULe is read only for the detector it was calibrated for") {
+  const std::string block =
+      R"("product_detector": {"signal": "corridor", "rule": "persistence", "window_size": 15, "median_window": 1, "persistence_count": 3, "persistence_window": 3})";
+  write(R"({"format": "erm-thresholds/1", )" + block + R"(, "locations": {"A": {"ule": 30, "ule_product": 1.4}}})");
+  CHECK(read_threshold(kPath, 'A', erm::sim::kProductUleKey) == 1.4);
+  CHECK(read_threshold(kPath, 'A') == 30.0);
+  std::string other = block;
+  other.replace(other.find("\"persistence_count\": 3"), 22, "\"persistence_count\": 4");
+  write(R"({"format": "erm-thresholds/1", )" + other + R"(, "locations": {"A": {"ule": 30, "ule_product": 1.4}}})");
+  CHECK(error_of([] { read_threshold(kPath, 'A', erm::sim::kProductUleKey); }) ==
+        kPath + ": product_detector.persistence_count: calibrated for 4, the product default has 3: re-calibrate");
+  CHECK(read_threshold(kPath, 'A') == 30.0);  // the paper's key needs no block
+  write(R"({"format": "erm-thresholds/1", "locations": {"A": {"ule": 30, "ule_product": 1.4}}})");
+  CHECK(error_of([] { read_threshold(kPath, 'A', erm::sim::kProductUleKey); }) == kPath + ": missing field 'product_detector'");
+  std::remove(kPath.c_str());
+}
+
+TEST_CASE("thresholds: the key of a detector: ule for the paper's rule, ule_product for the product's, none for others") {
+  erm::executive::SupervisorConfig c;
+  CHECK(erm::sim::ule_key_for(c) == "ule");
+  erm::executive::apply_preset(c, erm::executive::DetectorPreset::product);
+  CHECK(erm::sim::ule_key_for(c) == "ule_product");
+  c.detector.median_window = 5;
+  CHECK(erm::sim::ule_key_for(c).empty());
+}

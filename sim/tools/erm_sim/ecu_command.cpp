@@ -131,7 +131,8 @@ int ecu_command(int argc, const char* const* argv) {
       .option("speed", "KMH", "20: Test 1, the detector triggers; 30: Test 2, the test bench triggers at the scenario's distance", "20")
       .option("seed", "S", "seed of the scenario draw", "1")
       .option("replication", "R", "which replication of the draw", "0")
-      .option("thresholds", "FILE", "ULe of the scenario's location, unless detector.ule is set",
+      .option("thresholds", "FILE", "ULe of the scenario's location for the configured detector (ule_product for the\n"
+                                    "product default, ule for the paper's rule), unless detector.ule is set",
               "runtime/models/vae.thresholds.json")
       .option("ticks", "N", "stop after N ticks (0: when the episode ends)", "0")
       .flag("realtime", "release ticks on CLOCK_MONOTONIC every loop.period_ms (else lockstep)")
@@ -159,8 +160,10 @@ int ecu_command(int argc, const char* const* argv) {
   if (config.period_ms != hal::kTickPeriod_ms)
     throw cli::UsageError("loop.period_ms: the simulated vehicle steps " + std::to_string(hal::kTickPeriod_ms) +
                           " ms per tick, got " + std::to_string(config.period_ms));
-  if (!(config.supervisor.detector.ule > 0.0))
-    config.supervisor.detector.ule = sim::read_threshold(args.get("thresholds"), scenario.location);
+  // The thresholds file holds ULe for the paper's rule and the product default only; another
+  // detector's must be set (validate() says so).
+  if (const std::string key = sim::ule_key_for(config.supervisor); !(config.supervisor.detector.ule > 0.0) && !key.empty())
+    config.supervisor.detector.ule = sim::read_threshold(args.get("thresholds"), scenario.location, key);
   if (args.given("print-config")) {
     std::cout << ecu::describe_parameters(config);
     return 0;

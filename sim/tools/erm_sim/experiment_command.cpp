@@ -16,6 +16,7 @@
 #include "runtime/host/model_io/observation_loader.hpp"
 #include "sim/experiment/campaign.hpp"
 #include "sim/experiment/closed_loop.hpp"
+#include "sim/experiment/detector_study.hpp"
 #include "sim/experiment/objective_map.hpp"
 #include "sim/experiment/report.hpp"
 #include "sim/experiment/responder_registry.hpp"
@@ -79,7 +80,12 @@ int experiment_command(int argc, const char* const* argv) {
       .option("model", "MODEL", "the VAE: .ermq (int8, as the firmware) or .safetensors (float)",
               "runtime/models/vae.ermq")
       .option("thresholds", "FILE", "ULe per location", "runtime/models/vae.thresholds.json")
-      .option("ule-key", "KEY", "which ULe of the file: ule (Burr III, rho = 0.995) or ule_detector", "ule")
+      .option("detector", "NAME", "the detector: product (the default, beyond the paper: docs/report/detector.md),\n"
+                                  "paper (METHOD.md section 4, the reproduction) or a candidate of erm-sim\n"
+                                  "detector-study; its ULe per location is the thresholds file's key ule_NAME\n"
+                                  "(ule for paper)",
+              "product")
+      .option("ule-key", "KEY", "override the thresholds file's key, e.g. ule_detector (the paper rule's nominal maximum)")
       .option("first-action", "KIND", "GP-UCB's data-free first step: neutral, policy or random", "neutral")
       .option("length-scale", "L", "GP-UCB's kernel length-scale in both action components (where the\n"
                                    "MAP fit starts; fixed with bo-fixed)",
@@ -188,7 +194,15 @@ int experiment_command(int argc, const char* const* argv) {
     throw cli::UsageError("--obstacle-share: needs --speed 30 (a manual trigger, the same with and without the obstacle)");
   if (args.given("obstacle-share-map") && !obstacle_share)
     throw cli::UsageError("--obstacle-share-map: needs --obstacle-share");
-  if (config.test == sim::PaperTest::test1) config.ule = sim::read_thresholds(args.get("thresholds"), args.get("ule-key"));
+  const std::string detector = args.get("detector");
+  const sim::DetectorCandidate* candidate = sim::find_candidate(detector == "product" ? sim::product_detector_name() : detector);
+  if (candidate == nullptr)
+    throw cli::UsageError("--detector: expected product, paper or a candidate of detector-study, got " + cli::quote(detector));
+  config.detector = sim::closed_loop_setup(*candidate);
+  const std::string ule_key = args.given("ule-key") ? args.get("ule-key") : detector == "paper" ? "ule"
+                                                                                                : "ule_" + detector;
+  config.detector_name = detector;
+  if (config.test == sim::PaperTest::test1) config.ule = sim::read_thresholds(args.get("thresholds"), ule_key);
 
   std::size_t total = 0;
   for (const auto& s : config.scenarios) total += static_cast<std::size_t>(sim::replications_of(config, s)) * config.responders.size();

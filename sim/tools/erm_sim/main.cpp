@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
       {"plot", erm::sim_tool::plot_command, "one run drawn from above (road, obstacle, path by driver) -> PNG"},
       {"error-profile", erm::sim_tool::error_profile_command, "the VAE's e_t along every approach, with and without the obstacle"},
       {"experiment", erm::sim_tool::experiment_command, "the paper's campaign for one test speed: Table 1"},
+      {"detector-study", erm::sim_tool::detector_study_command, "detectors calibrated to false alarms per hour, their ROC, the product default"},
       {"ecu", erm::sim_tool::ecu_command, "erm-ecu's firmware node and the simulated vehicle of one scenario, in one process"},
       {"serve", erm::sim_tool::serve_command, "the simulated vehicle of one scenario as its own process, for erm-ecu on CAN"},
       {"dataset", erm::sim_tool::dataset_command, "nominal driving frames for VAE training -> dataset file"},
