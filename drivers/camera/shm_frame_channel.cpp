@@ -1,6 +1,7 @@
 #include "drivers/camera/shm_frame_channel.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -14,6 +15,7 @@
 #include <optional>
 #include <span>
 
+#include "drivers/camera/bus_error_guard.hpp"
 #include "hal/base/crc32.hpp"
 #include "hal/base/little_endian.hpp"
 #include "hal/base/message_text.hpp"
@@ -67,6 +69,24 @@ std::optional<std::string> layout_problem(const ShmHeader& h, std::size_t bytes)
   return std::nullopt;
 }
 
+// The object behind `fd` must be a regular shared-memory object of this user that no one else may
+// write: /dev/shm is world-writable, so anyone could plant a FIFO there (which would block an
+// open) or an object of their own (and write the frames the firmware sees).
+std::optional<std::string> ownership_problem(const struct stat& st) {
+  if (!S_ISREG(st.st_mode)) return std::string("not a shared-memory object (a FIFO, a device or a directory)");
+  if (st.st_uid != ::geteuid())
+    return "owned by uid " + std::to_string(st.st_uid) + ", not by this process's user (uid " + std::to_string(::geteuid()) + ")";
+  if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0) {
+    char text[80];
+    std::snprintf(text, sizeof text, "mode 0%03o: writable by its group or by anyone", static_cast<unsigned>(st.st_mode & 0777));
+    return text;
+  }
+  return std::nullopt;
+}
+
+// The writer that set a channel up is gone (its pid, kept in the header, names no process).
+bool writer_gone(std::uint32_t pid) { return pid != 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH; }
+
 std::string too_small(std::size_t bytes) {
   return std::to_string(bytes) + " bytes, too small for a frame channel's header (" + std::to_string(sizeof(ShmHeader)) + ")";
 }
@@ -116,13 +136,14 @@ Writer ShmFrameWriter::create(std::string_view name) {
   const std::string channel = shm_channel_name(name);
   if (channel.empty()) return Writer::failure(invalid_name(name));
 
-  // O_EXCL first, so that we know whether the name is ours to unlink at the end. 0644: readers
-  // may run as another user; they map it read-only anyway.
+  // O_EXCL first, so that we know whether the name is ours to unlink at the end. 0600: the
+  // channel is this user's alone (readers run as the same user; docs in the header). Non-blocking:
+  // a FIFO planted at the name must not hang the open.
   bool created = true;
-  int fd = ::shm_open(channel.c_str(), O_RDWR | O_CREAT | O_EXCL, 0644);
+  int fd = ::shm_open(channel.c_str(), O_RDWR | O_CREAT | O_EXCL | O_NONBLOCK, 0600);
   if (fd < 0 && errno == EEXIST) {
     created = false;
-    fd = ::shm_open(channel.c_str(), O_RDWR, 0);
+    fd = ::shm_open(channel.c_str(), O_RDWR | O_NONBLOCK, 0);
   }
   if (fd < 0) return Writer::failure(problem(channel, errno_text("shm_open", errno)));
   const auto fail = [&](const std::string& what) {  // `what` is formatted before close() moves errno
@@ -130,6 +151,8 @@ Writer ShmFrameWriter::create(std::string_view name) {
     if (created) ::shm_unlink(channel.c_str());
     return Writer::failure(problem(channel, what));
   };
+  // The umask may have taken bits away, never added any; fchmod makes 0600 exact.
+  if (created && ::fchmod(fd, 0600) != 0) return fail(errno_text("fchmod", errno));
 
   // One writer: two would interleave their slots and seqlocks. Non-blocking, so a second writer
   // fails at start-up instead of hanging there.
@@ -138,6 +161,7 @@ Writer ShmFrameWriter::create(std::string_view name) {
   }
   struct stat st {};
   if (::fstat(fd, &st) != 0) return fail(errno_text("fstat", errno));
+  if (auto wrong = ownership_problem(st)) return fail(*wrong);
 
   // Empty: ours to set up (new, or created empty by a launcher). Otherwise: a channel to take over,
   // never resized (a reader mapping it would fault on a shrunk object), only checked.
@@ -148,9 +172,10 @@ Writer ShmFrameWriter::create(std::string_view name) {
   void* mapping = map(fd, bytes, PROT_READ | PROT_WRITE);
   if (mapping == nullptr) return fail(errno_text("mmap", errno));
 
+  auto* header = static_cast<ShmHeader*>(mapping);
   if (fresh) {
     // The object is zero-filled; placement new starts the atomics' lifetimes in this process.
-    auto* header = new (mapping) ShmHeader{};
+    header = new (mapping) ShmHeader{};
     header->version = kShmLayoutVersion;
     header->slot_count = kShmSlotCount;
     header->slot_bytes = sizeof(ShmSlot);
@@ -161,10 +186,16 @@ Writer ShmFrameWriter::create(std::string_view name) {
     for (std::uint32_t i = 0; i < kShmSlotCount; ++i) new (&slots[i]) ShmSlot{};
     // Release, last: a reader that sees the magic sees the fields above.
     header->magic.store(kShmMagic, std::memory_order_release);
-  } else if (auto wrong = layout_problem(*static_cast<const ShmHeader*>(mapping), bytes)) {
+  } else if (auto wrong = layout_problem(*header, bytes)) {
     ::munmap(mapping, bytes);
     return fail(*wrong);
+  } else if (writer_gone(header->writer_pid)) {
+    // Left by a writer that set it up and died (SIGKILL: no destructor unlinked it): ours now,
+    // unlinked at our end. A channel a launcher set up (pid 0) stays the launcher's.
+    created = true;
   }
+  // The writer that owns the name (and unlinks it) is named in the header, for the next one.
+  if (created) header->writer_pid = static_cast<std::uint32_t>(::getpid());
   return std::unique_ptr<ShmFrameWriter>(new ShmFrameWriter(channel, fd, mapping, bytes, created));
 }
 
@@ -219,20 +250,30 @@ void ShmFrameWriter::publish(const hal::Image& frame) noexcept {
 
 // ---- Reader -------------------------------------------------------------------------------------
 
-Reader ShmFrameReader::open(std::string_view name) {
+Reader ShmFrameReader::open(std::string_view name, bool* not_yet) {
+  if (not_yet != nullptr) *not_yet = false;
   const std::string channel = shm_channel_name(name);
   if (channel.empty()) return Reader::failure(invalid_name(name));
-  const int fd = ::shm_open(channel.c_str(), O_RDONLY, 0);
-  if (fd < 0) return Reader::failure(problem(channel, errno_text("shm_open", errno)));
+  if (!BusErrorGuard::install()) return Reader::failure(problem(channel, errno_text("sigaction(SIGBUS)", errno)));
+  const int fd = ::shm_open(channel.c_str(), O_RDONLY | O_NONBLOCK, 0);  // a planted FIFO must not block
+  if (fd < 0) {
+    if (not_yet != nullptr) *not_yet = errno == ENOENT;
+    return Reader::failure(problem(channel, errno_text("shm_open", errno)));
+  }
   struct stat st {};
   if (::fstat(fd, &st) != 0) {
     const std::string what = errno_text("fstat", errno);
     ::close(fd);
     return Reader::failure(problem(channel, what));
   }
+  if (auto wrong = ownership_problem(st)) {
+    ::close(fd);
+    return Reader::failure(problem(channel, *wrong));
+  }
   const auto bytes = static_cast<std::size_t>(st.st_size);
   if (bytes < sizeof(ShmHeader)) {
     ::close(fd);
+    if (not_yet != nullptr) *not_yet = bytes == 0;  // created, not yet sized by its writer
     return Reader::failure(problem(channel, too_small(bytes)));
   }
   // Read-only: a reader cannot corrupt the channel for the others.
@@ -241,6 +282,8 @@ Reader ShmFrameReader::open(std::string_view name) {
   ::close(fd);  // the mapping keeps the object
   if (mapping == nullptr) return Reader::failure(problem(channel, errno_text("mmap", map_error)));
   if (auto wrong = layout_problem(*static_cast<const ShmHeader*>(mapping), bytes)) {
+    // The magic comes last in a writer's set-up: 0 is a channel being set up.
+    if (not_yet != nullptr) *not_yet = static_cast<const ShmHeader*>(mapping)->magic.load(std::memory_order_acquire) == 0;
     ::munmap(const_cast<void*>(mapping), bytes);
     return Reader::failure(problem(channel, *wrong));
   }
@@ -257,6 +300,23 @@ ShmFrameReader::ShmFrameReader(std::string name, const void* mapping, std::size_
 ShmFrameReader::~ShmFrameReader() { ::munmap(const_cast<ShmHeader*>(header_), mapping_bytes_); }
 
 base::Status ShmFrameReader::try_read_latest(hal::Image& out) noexcept {
+  if (broken_) return base::Status::io_error;
+  // A writer that shrinks the object under the mapping makes the loads fault (SIGBUS): the guard
+  // brings the fault back here, and the channel is broken for good -- a camera fault every tick,
+  // so the frame ages into the failsafe.
+  sigjmp_buf env;
+  if (sigsetjmp(env, 0) != 0) {
+    broken_ = true;
+    ++bus_errors_;
+    return base::Status::io_error;
+  }
+  BusErrorGuard::arm(env, header_, mapping_bytes_);
+  const base::Status status = read_newest(out);
+  BusErrorGuard::disarm();
+  return status;
+}
+
+base::Status ShmFrameReader::read_newest(hal::Image& out) noexcept {
   for (int attempt = 0; attempt < kReadAttempts; ++attempt) {
     // Acquire: pairs with the writer's release store, so the slot holds publication `newest` or a
     // later one, never an older one.

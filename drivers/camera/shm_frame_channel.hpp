@@ -18,6 +18,13 @@
 //
 // Both ends are created once at start-up (errors as one line naming the channel and errno); after
 // that publish() and try_read_latest() allocate nothing and make no system call.
+//
+// Who may write the frames the firmware sees: /dev/shm is world-writable, so both ends refuse an
+// object that is not a regular shared-memory object (a planted FIFO is opened non-blocking and
+// refused, never waited on), that another user owns, or that its group or anyone may write. The
+// writer creates the object with mode 0600. Deployment: the camera process and erm-ecu run as the
+// same (dedicated) user. A reader survives an object shrunk under its mapping (SIGBUS caught by
+// drivers/camera/bus_error_guard.hpp): a camera fault for good, never a dead firmware.
 
 #include <array>
 #include <atomic>
@@ -60,7 +67,9 @@ struct alignas(64) ShmHeader {  // a whole cache line: the slots after it start 
   std::uint32_t slot_count;
   std::uint32_t slot_bytes;  // sizeof(ShmSlot)
   std::uint32_t width, height, channels;
-  std::uint32_t reserved;
+  // The pid of the writer that set the channel up and will unlink it (0: a launcher did), so that
+  // the next writer can tell a dead owner's channel from a launcher's (was `reserved`, always 0).
+  std::uint32_t writer_pid;
   // The publication number (1, 2, ...) of the newest complete slot, 0 before the first; its slot
   // is (newest - 1) % slot_count. The one header field written after set-up.
   std::atomic<std::uint64_t> newest;
@@ -102,8 +111,10 @@ class ShmFrameWriter {
   // set up with kShmSlotCount slots. An existing one -- left by a writer that died -- must pass the
   // readers' header check (its slot count is kept) and is taken over: publication numbers continue
   // from its newest, so its readers go on without reopening. One writer at a time: a second live writer is refused (an
-  // exclusive flock on the object, released by the kernel when its holder dies). Errors, one line:
-  // "shared-memory camera '/erm-camera': shm_open: Permission denied (errno 13)".
+  // exclusive flock on the object, released by the kernel when its holder dies). The header keeps
+  // the pid of the writer that set the channel up; a channel whose writer is gone is reclaimed
+  // (this writer unlinks it at its end), one a launcher set up stays the launcher's. Errors, one
+  // line: "shared-memory camera '/erm-camera': shm_open: Permission denied (errno 13)".
   static base::Expected<std::unique_ptr<ShmFrameWriter>> create(std::string_view name);
 
   // Unmaps. Unlinks the name only if this writer created it: a name found existing belongs to
@@ -152,7 +163,9 @@ class ShmFrameReader final : public hal::CameraSource {
   // version, frame geometry, slot size and count, object size). Errors, one line naming the
   // channel: "shared-memory camera '/erm-camera': shm_open: No such file or directory (errno 2)",
   // "shared-memory camera '/x': layout version 2, expected 1".
-  static base::Expected<std::unique_ptr<ShmFrameReader>> open(std::string_view name);
+  // `not_yet`, if given, tells a channel that is not there yet (no such name, or its writer has
+  // not set it up) from one that is refused: worth waiting for, or not.
+  static base::Expected<std::unique_ptr<ShmFrameReader>> open(std::string_view name, bool* not_yet = nullptr);
 
   ~ShmFrameReader() override;
   ShmFrameReader(const ShmFrameReader&) = delete;
@@ -171,6 +184,7 @@ class ShmFrameReader final : public hal::CameraSource {
   std::uint64_t torn_reads() const noexcept { return torn_reads_; }    // calls given up as torn
   std::uint64_t torn_copies() const noexcept { return torn_copies_; }  // copies retried or given up
   std::uint64_t crc_errors() const noexcept { return crc_errors_; }
+  std::uint64_t bus_errors() const noexcept { return bus_errors_; }  // the object shrank under the mapping
 
   // Tests only: called with half of a slot's pixels copied (a test waits there until the writer
   // has overwritten the slot, as if this reader had been preempted: a torn copy for certain).
@@ -178,6 +192,7 @@ class ShmFrameReader final : public hal::CameraSource {
 
  private:
   ShmFrameReader(std::string name, const void* mapping, std::size_t bytes) noexcept;
+  base::Status read_newest(hal::Image& out) noexcept;  // try_read_latest's loads, under the guard
 
   std::string name_;
   const ShmHeader* header_;
@@ -188,6 +203,8 @@ class ShmFrameReader final : public hal::CameraSource {
   std::uint64_t torn_reads_ = 0;
   std::uint64_t torn_copies_ = 0;
   std::uint64_t crc_errors_ = 0;
+  std::uint64_t bus_errors_ = 0;
+  bool broken_ = false;  // a load faulted: the mapping is never touched again
   ShmTestHook mid_copy_hook_ = nullptr;
   hal::Image copy_{};  // a slot is copied here and checked before `out` is touched
 };

@@ -1,5 +1,9 @@
 #include "drivers/can_log/candump_log.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -61,22 +65,56 @@ std::size_t format_candump_line(char (&out)[kCandumpLineMax], hal::TimePoint tim
   return line.length;
 }
 
-base::Expected<std::unique_ptr<CandumpLog>> CandumpLog::open(const std::string& path, std::string interface) {
-  std::FILE* file = std::fopen(path.c_str(), "w");
-  if (!file) return base::Expected<std::unique_ptr<CandumpLog>>::failure("--log " + base::quote(path) + ": " + std::strerror(errno));
-  return base::Expected<std::unique_ptr<CandumpLog>>::success(std::unique_ptr<CandumpLog>(new CandumpLog(file, path, std::move(interface))));
+std::string CandumpLog::check_path(const std::string& path) {
+  const auto problem = [&](const std::string& what) { return "--log " + base::quote(path) + ": " + what; };
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return problem("a directory");
+  const std::size_t slash = path.rfind('/');
+  const std::string directory = slash == std::string::npos ? "." : slash == 0 ? "/"
+                                                                              : path.substr(0, slash);
+  if (::access(directory.c_str(), W_OK | X_OK) != 0) return problem(std::strerror(errno));
+  return {};
 }
 
-CandumpLog::CandumpLog(std::FILE* file, std::string path, std::string interface)
-    : file_(file), path_(std::move(path)), interface_(std::move(interface)), queue_(kQueueFrames) {
+base::Expected<std::unique_ptr<CandumpLog>> CandumpLog::open(const std::string& path, std::string interface) {
+  using Result = base::Expected<std::unique_ptr<CandumpLog>>;
+  if (std::string problem = check_path(path); !problem.empty()) return Result::failure(problem);
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {  // /dev/null, a FIFO: in place
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) return Result::failure("--log " + base::quote(path) + ": " + std::strerror(errno));
+    return Result::success(std::unique_ptr<CandumpLog>(new CandumpLog(fd, path, {}, std::move(interface))));
+  }
+  // NAME.partial, or the first free NAME.partial.K: a kept one is a killed run's record.
+  for (int k = 0; k < 100; ++k) {
+    const std::string temporary = path + ".partial" + (k == 0 ? std::string() : "." + std::to_string(k));
+    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd >= 0) return Result::success(std::unique_ptr<CandumpLog>(new CandumpLog(fd, path, temporary, std::move(interface))));
+    if (errno != EEXIST) return Result::failure("--log " + base::quote(temporary) + ": " + std::strerror(errno));
+  }
+  return Result::failure("--log " + base::quote(path) + ": 100 kept .partial files beside it; remove them");
+}
+
+CandumpLog::CandumpLog(int fd, std::string path, std::string temporary, std::string interface)
+    : fd_(fd), path_(std::move(path)), temporary_(std::move(temporary)), interface_(std::move(interface)), queue_(kQueueFrames) {
   writer_ = std::thread([this] { write_loop(); });
 }
 
-CandumpLog::~CandumpLog() {
+std::string CandumpLog::finish() {
+  if (finished_) return {};
+  finished_ = true;
   stop_.store(true, std::memory_order_release);
-  writer_.join();
-  std::fclose(file_);
+  writer_.join();  // after it, error_ is this thread's
+  const bool regular = !temporary_.empty();
+  if (error_ == 0 && regular && ::fsync(fd_) != 0) error_ = errno;  // a delayed ENOSPC shows here
+  if (::close(fd_) != 0 && error_ == 0 && regular) error_ = errno;
+  if (error_ == 0 && regular && ::rename(temporary_.c_str(), path_.c_str()) != 0) error_ = errno;
+  if (error_ == 0) return {};
+  if (regular) ::unlink(temporary_.c_str());
+  return "--log " + base::quote(path_) + ": write failed after " + std::to_string(written()) + " lines: " + std::strerror(error_);
 }
+
+CandumpLog::~CandumpLog() { (void)finish(); }
 
 void CandumpLog::record(hal::TimePoint time, const hal::CanFrame& frame) noexcept {
   const std::uint64_t head = head_.load(std::memory_order_relaxed);
@@ -88,27 +126,42 @@ void CandumpLog::record(hal::TimePoint time, const hal::CanFrame& frame) noexcep
   head_.store(head + 1, std::memory_order_release);
 }
 
-std::uint64_t CandumpLog::drain() {
+bool CandumpLog::write_all(const char* data, std::size_t bytes) {
+  while (bytes > 0) {
+    const ssize_t n = ::write(fd_, data, bytes);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      error_ = n < 0 ? errno : EIO;
+      return false;
+    }
+    data += n;
+    bytes -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+void CandumpLog::drain() {
   std::uint64_t tail = tail_.load(std::memory_order_relaxed);
   const std::uint64_t head = head_.load(std::memory_order_acquire);
   for (; tail != head; ++tail) {
-    const Entry& entry = queue_[tail % queue_.size()];
-    char line[kCandumpLineMax];
-    const std::size_t length = format_candump_line(line, entry.time, interface_, entry.frame);
-    line[length] = '\n';  // over the NUL: the line is written by length
-    std::fwrite(line, 1, length + 1, file_);
+    if (error_ == 0) {  // after a failed write, the rest is counted, not written
+      const Entry& entry = queue_[tail % queue_.size()];
+      char line[kCandumpLineMax];
+      const std::size_t length = format_candump_line(line, entry.time, interface_, entry.frame);
+      line[length] = '\n';  // over the NUL: the line is written by length
+      if (write_all(line, length + 1)) written_.fetch_add(1, std::memory_order_release);
+    }
+    if (error_ != 0) unwritten_.fetch_add(1, std::memory_order_release);
     tail_.store(tail + 1, std::memory_order_release);
   }
-  std::fflush(file_);
-  return tail;
 }
 
 void CandumpLog::write_loop() {
   while (!stop_.load(std::memory_order_acquire)) {
-    (void)drain();
+    drain();
     std::this_thread::sleep_for(kWritePeriod);
   }
-  (void)drain();  // what was recorded before the stop
+  drain();  // what was recorded before the stop
 }
 
 base::Status LoggedCanPort::try_send(const hal::CanFrame& frame) noexcept {

@@ -10,10 +10,16 @@
 // node's tick never writes: a record is a copy into a fixed queue, and a writer thread drains it
 // to the file every few milliseconds, so a slow disk costs lines (counted, never the tick). In
 // lockstep the times are the simulation's, so two runs of one scenario log the same lines.
+//
+// The file is written as the host tools' outputs are: to "NAME.partial" beside it (created
+// exclusively, never through a symbolic link; an existing one, kept from a killed run, is left
+// and the next free "NAME.partial.K" taken), every write checked, and renamed over NAME by
+// finish() -- so a good log is never destroyed by a failed run, a killed run leaves what it wrote
+// in the .partial, and a full disk is an error naming the log, not a cut line and exit 0. A
+// target that exists and is not a regular file (/dev/null, a FIFO) is written in place.
 
 #include <atomic>
 #include <cstdint>
-#include <cstdio>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -40,10 +46,21 @@ class CandumpLog {
  public:
   static constexpr std::size_t kQueueFrames = 4096;  // 204 s of our four frames per 50 ms tick
 
-  // Creates (truncates) `path` and starts the writer. Error, one line: "--log 'x/y.log': No such file or directory".
+  // "" when `path` can be a log: not a directory, in a directory this process may write. For a
+  // check of the arguments before anything is opened; open() says the same.
+  static std::string check_path(const std::string& path);
+
+  // Creates the temporary file and starts the writer. Error, one line:
+  // "--log 'x/y.log': No such file or directory".
   static base::Expected<std::unique_ptr<CandumpLog>> open(const std::string& path, std::string interface);
 
-  // Stops the writer after it has written everything queued; closes the file.
+  // Stops the writer after it has written everything queued, closes the file and renames it into
+  // place. "" when every recorded line is in the log; else one line naming the log, the lines
+  // written and the reason ("--log 'x.log': write failed after 312 lines: No space left on
+  // device"; the partial file is then removed and an old log at the name is untouched). Once.
+  [[nodiscard]] std::string finish();
+
+  // finish() if it was not called (its problem then goes unreported).
   ~CandumpLog();
   CandumpLog(const CandumpLog&) = delete;
   CandumpLog& operator=(const CandumpLog&) = delete;
@@ -53,6 +70,9 @@ class CandumpLog {
 
   std::uint64_t recorded() const noexcept { return head_.load(std::memory_order_relaxed); }
   std::uint64_t dropped() const noexcept { return dropped_; }  // queue full: the writer fell behind
+  // Lines in the file, and lines recorded but not written because a write failed.
+  std::uint64_t written() const noexcept { return written_.load(std::memory_order_acquire); }
+  std::uint64_t unwritten() const noexcept { return unwritten_.load(std::memory_order_acquire); }
   const std::string& path() const noexcept { return path_; }
 
  private:
@@ -60,12 +80,17 @@ class CandumpLog {
     hal::TimePoint time{};
     hal::CanFrame frame{};
   };
-  CandumpLog(std::FILE* file, std::string path, std::string interface);
+  CandumpLog(int fd, std::string path, std::string temporary, std::string interface);
   void write_loop();
-  std::uint64_t drain();  // writes what is queued; returns the new tail
+  void drain();                                         // writes what is queued
+  bool write_all(const char* data, std::size_t bytes);  // false (error_ set) when a write failed
 
-  std::FILE* file_;
+  int fd_;
   std::string path_;
+  std::string temporary_;  // empty: written in place
+  bool finished_ = false;
+  int error_ = 0;  // the first write's errno (the writer thread's until it is joined)
+  std::atomic<std::uint64_t> written_{0}, unwritten_{0};
   std::string interface_;
   std::vector<Entry> queue_;            // kQueueFrames, a single-producer single-consumer ring
   std::atomic<std::uint64_t> head_{0};  // entries recorded (the producer's)

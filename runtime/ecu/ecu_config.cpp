@@ -213,9 +213,10 @@ std::string set_parameter(EcuConfig& config, std::string_view name, std::string_
   return where + ": unknown parameter " + quoted(name) + " (erm-ecu --print-config lists them)";
 }
 
-std::string apply_config_text(EcuConfig& config, std::string_view text, const std::string& source) {
+std::string apply_config_text(EcuConfig& config, std::string_view text, const std::string& source, SeenNames* shared) {
   text = drivers::without_bom(text);  // else the first name reads "\u{feff}detector.ule"
-  std::set<std::string, std::less<>> seen;
+  SeenNames own;
+  SeenNames& seen = shared != nullptr ? *shared : own;
   std::size_t line_number = 0;
   while (!text.empty()) {
     const auto end = text.find('\n');
@@ -234,14 +235,15 @@ std::string apply_config_text(EcuConfig& config, std::string_view text, const st
   return {};
 }
 
-std::string apply_config_file(EcuConfig& config, const std::string& path) {
+std::string apply_config_file(EcuConfig& config, const std::string& path, SeenNames* seen) {
   const auto text = drivers::read_input_file(path, kMaxConfigFileBytes, "a configuration file");
   if (!text.ok()) return text.error();
-  return apply_config_text(config, text.value(), path);
+  return apply_config_text(config, text.value(), path, seen);
 }
 
-std::string apply_assignments(EcuConfig& config, std::string_view list, const std::string& source) {
-  std::set<std::string, std::less<>> seen;
+std::string apply_assignments(EcuConfig& config, std::string_view list, const std::string& source, SeenNames* shared) {
+  SeenNames own;
+  SeenNames& seen = shared != nullptr ? *shared : own;
   while (!list.empty()) {
     const auto comma = list.find(',');
     const std::string_view item = trim(list.substr(0, comma));

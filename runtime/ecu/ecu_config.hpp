@@ -11,6 +11,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <set>
 #include <string>
 #include <string_view>
 
@@ -49,15 +51,22 @@ struct EcuConfig {
 // Sets one parameter from its text; `where` prefixes the problem ("erm-ecu.conf:7").
 [[nodiscard]] std::string set_parameter(EcuConfig& config, std::string_view name, std::string_view value, const std::string& where);
 
+// The names given so far, shared by the calls that must not repeat one: every --config file of
+// a command line, or every --set (a --set may override a file, not another --set).
+using SeenNames = std::set<std::string, std::less<>>;
+
 // Applies every `name = value` line of `text` (# starts a comment; blank lines are ignored;
-// a parameter given twice is an error). `source` names the text in problems.
-[[nodiscard]] std::string apply_config_text(EcuConfig& config, std::string_view text, const std::string& source);
+// a parameter given twice is an error, also when `seen` holds it from an earlier call). `source`
+// names the text in problems.
+[[nodiscard]] std::string apply_config_text(EcuConfig& config, std::string_view text, const std::string& source,
+                                            SeenNames* seen = nullptr);
 // The file (at most kMaxConfigFileBytes; a directory or a device refused by name), as above.
-[[nodiscard]] std::string apply_config_file(EcuConfig& config, const std::string& path);
+[[nodiscard]] std::string apply_config_file(EcuConfig& config, const std::string& path, SeenNames* seen = nullptr);
 inline constexpr std::uint64_t kMaxConfigFileBytes = 1ull << 20;
 
 // Comma-separated NAME=VALUE items (erm-ecu's --set), a name given twice refused as in the file.
-[[nodiscard]] std::string apply_assignments(EcuConfig& config, std::string_view list, const std::string& source);
+[[nodiscard]] std::string apply_assignments(EcuConfig& config, std::string_view list, const std::string& source,
+                                            SeenNames* seen = nullptr);
 
 // Cross-field checks (the supervisor's and the responder's own validation, response length),
 // after every source has been applied. The problem names the parameter.

@@ -9,6 +9,8 @@
 
 #include <poll.h>
 
+#include <array>
+#include <charconv>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -16,6 +18,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <system_error>
 
 #include "drivers/camera/frame_mailbox.hpp"
 #include "drivers/camera/shm_frame_channel.hpp"
@@ -24,6 +27,7 @@
 #include "drivers/clock/posix_clock.hpp"
 #include "drivers/rt/rt_setup.hpp"
 #include "drivers/socketcan/socketcan_port.hpp"
+#include "hal/base/message_text.hpp"
 #include "runtime/codec/messages.hpp"
 #include "runtime/ecu/ecu.hpp"
 #include "runtime/ecu/ecu_config.hpp"
@@ -45,8 +49,10 @@ constexpr const char* kUsage =
     "policy -> actuator command) on a SocketCAN interface and the shared-memory camera.\n"
     "Configuration: a `name = value` file, then --set.\n"
     "\n"
-    "  --config FILE        configuration file (name = value lines; runtime/ecu/erm-ecu.conf)\n"
-    "  --set NAME=VALUE,... parameters over the file's, comma-separated\n"
+    "  --config FILE        configuration file (name = value lines; runtime/ecu/erm-ecu.conf);\n"
+    "                       several merge in order, a name in two of them refused\n"
+    "  --set NAME=VALUE,... parameters over the files', comma-separated; may be repeated, a name\n"
+    "                       in two lists refused\n"
     "  --print-config       print the parameter table with the values in effect, and exit\n"
     "  --check              the whole start-up (configuration, model, responder, supervisor) on\n"
     "                       unconnected ports; report (with --json: the heap each step took) and exit\n"
@@ -56,6 +62,7 @@ constexpr const char* kUsage =
     "                       handshake with erm-sim serve); ends 2 s after the vehicle's last tick\n"
     "  --ticks N            stop after N ticks (default: until SIGINT, SIGTERM or SIGHUP)\n"
     "  --log FILE           every frame the node sends and receives, in candump's log format\n"
+    "                       (written to FILE.partial, renamed at the end; a write error fails the run)\n"
     "  --json               the run's summary as JSON on stdout\n"
     "  --help               this text\n"
     "\n"
@@ -63,8 +70,12 @@ constexpr const char* kUsage =
     "10 s for the camera channel, and in lockstep the vehicle's first tick must reach it.\n";
 
 struct Options {
-  const char* config = nullptr;
-  const char* set = nullptr;
+  // --config and --set may be given more than once: files merge in order, then the --set
+  // lists; a name in two files, or in two --set lists, is refused as within one.
+  static constexpr int kMaxRepeats = 16;
+  std::array<const char*, kMaxRepeats> configs{};
+  std::array<const char*, kMaxRepeats> sets{};
+  int config_count = 0, set_count = 0;
   const char* can = nullptr;
   const char* camera = nullptr;
   const char* log = nullptr;
@@ -106,15 +117,20 @@ int parse(int argc, char** argv, Options& options) {
       std::fputs(kUsage, stdout);
       return -1;
     }
-    if (arg == "--config") options.config = argv[++i];
-    else if (arg == "--set") options.set = argv[++i];
-    else if (arg == "--can") options.can = argv[++i];
+    if (arg == "--config" || arg == "--set") {
+      const bool config = arg == "--config";
+      int& count = config ? options.config_count : options.set_count;
+      if (count == Options::kMaxRepeats) return usage_error(config ? "--config: more than 16 files" : "--set: more than 16 lists", nullptr);
+      (config ? options.configs : options.sets)[static_cast<std::size_t>(count++)] = argv[++i];
+    } else if (arg == "--can") options.can = argv[++i];
     else if (arg == "--camera") options.camera = argv[++i];
     else if (arg == "--log") options.log = argv[++i];
     else if (arg == "--ticks") {
-      char* end = nullptr;
-      options.ticks = std::strtoll(argv[++i], &end, 10);
-      if (end == argv[i] || *end != '\0' || options.ticks < 0) return usage_error("--ticks: not a count:", argv[i]);
+      // from_chars: no sign, no spaces, and an overflow is an error, not LLONG_MAX.
+      const char* text = argv[++i];
+      const char* end = text + std::strlen(text);
+      const auto [stop, ec] = std::from_chars(text, end, options.ticks);
+      if (ec != std::errc() || stop != end || options.ticks < 0) return usage_error("--ticks: not a count:", text);
     } else if (arg == "--print-config") options.print_config = true;
     else if (arg == "--check") options.check = true;
     else if (arg == "--lockstep") options.lockstep = true;
@@ -124,11 +140,13 @@ int parse(int argc, char** argv, Options& options) {
   return 0;
 }
 
-// The camera channel, waited for at start-up (the camera may come up after the ECU).
+// The camera channel, waited for at start-up while it is not there yet (the camera may come up
+// after the ECU); a channel that is refused (a FIFO, another user's) fails at once.
 base::Expected<std::unique_ptr<drivers::ShmFrameReader>> open_camera(std::string_view name) {
   for (int waited = 0;; waited += kPollSlice_ms) {
-    auto reader = drivers::ShmFrameReader::open(name);
-    if (reader.ok() || waited >= kCameraWait_ms || g_stop) return reader;
+    bool not_yet = false;
+    auto reader = drivers::ShmFrameReader::open(name, &not_yet);
+    if (reader.ok() || !not_yet || waited >= kCameraWait_ms || g_stop) return reader;
     ::poll(nullptr, 0, kPollSlice_ms);
   }
 }
@@ -220,7 +238,7 @@ void print_summary(const Options& options, std::uint64_t ticks, const ecu::Ecu& 
   std::printf(" \"lockstep_frames_missing\": %llu, \"lockstep_frames_dropped\": %llu, \"log_lines\": %llu, \"log_dropped\": %llu}\n",
               u(lockstep ? lockstep->counters().frames_missing : 0),
               u(lockstep ? lockstep->counters().frames_dropped : 0),
-              u(log ? log->recorded() : 0), u(log ? log->dropped() : 0));
+              u(log ? log->written() : 0), u(log ? log->dropped() + log->unwritten() : 0));
 }
 
 // The heap taken by each start-up step (bytes): the firmware's arenas by owner.
@@ -272,10 +290,13 @@ int fail(const std::string& message) {
 
 int run(const Options& options) {
   ecu::EcuConfig config;
-  if (options.config)
-    if (std::string problem = ecu::apply_config_file(config, options.config); !problem.empty()) return fail(problem);
-  if (options.set)
-    if (std::string problem = ecu::apply_assignments(config, options.set, "--set"); !problem.empty()) return fail(problem);
+  ecu::SeenNames in_files, in_sets;
+  for (int k = 0; k < options.config_count; ++k)
+    if (std::string problem = ecu::apply_config_file(config, options.configs[static_cast<std::size_t>(k)], &in_files); !problem.empty())
+      return fail(problem);
+  for (int k = 0; k < options.set_count; ++k)
+    if (std::string problem = ecu::apply_assignments(config, options.sets[static_cast<std::size_t>(k)], "--set", &in_sets); !problem.empty())
+      return fail(problem);
   if (options.print_config) {
     std::fputs(ecu::describe_parameters(config).c_str(), stdout);
     return 0;
@@ -283,8 +304,13 @@ int run(const Options& options) {
   if (std::string problem = ecu::validate(config); !problem.empty()) return fail(problem);
   if (!options.check && (!options.can || !options.camera))
     return usage_error("--can IFACE and --camera shm:NAME name the vehicle's ports", "(or --check)");
-  if (options.camera && std::strncmp(options.camera, "shm:", 4) != 0)
-    return usage_error("--camera: expected shm:NAME, got", options.camera);
+  // Every argument is checked before anything is opened: a bad one fails at once, not after the
+  // CAN port and a 10 s wait for the camera.
+  if (options.camera && (std::strncmp(options.camera, "shm:", 4) != 0 || drivers::shm_channel_name(options.camera + 4).empty()))
+    return usage_error("--camera: expected shm:NAME (a POSIX shared-memory name: 1 to 255 characters, no '/'), got",
+                       base::echo(options.camera).c_str());
+  if (options.log)
+    if (std::string problem = drivers::CandumpLog::check_path(options.log); !problem.empty()) return fail(problem);
 
   // Start-up: everything allocated here, nothing per tick. The heap each step takes is its
   // owner's arena (reported by --check).
@@ -362,8 +388,9 @@ int run(const Options& options) {
     ticks = loop->run(task, static_cast<std::uint64_t>(options.ticks));
     g_loop = nullptr;
   }
+  const std::string log_problem = log ? log->finish() : std::string();  // the log whole, or why not
   print_summary(options, ticks, *node, loop ? &loop->stats() : nullptr, *latency, lockstep.get(), *can.value(), log.get());
-  return 0;
+  return log_problem.empty() ? 0 : fail(log_problem);
 }
 
 }  // namespace

@@ -93,6 +93,35 @@ check "config /dev/zero: refused at once" one_line_naming "$err" /dev/zero "not 
 printf '\xef\xbb\xbfdetector.window = 15\n' >"$work/bom.conf"
 check "config with a byte-order mark: read" bash -c "\"$bin\" --config '$work/bom.conf' --print-config | grep -qF 'detector.window = 15'"
 
+# Issue 29: repeated --set and --config merge in order; a name twice among them is refused.
+out=$("$bin" --set detector.ule=30 --set detector.window=10 --check 2>&1); status=$?
+check "two --set lists: both applied (exit 0)" test "$status" -eq 0
+check "two --set lists: the first's ULe kept" grep -qF "ULe 30" <<<"$out"
+check "two --set lists: the second's window kept" bash -c "\"$bin\" --set detector.ule=30 --set detector.window=10 --print-config | grep -qF 'detector.window = 10'"
+err=$("$bin" --set detector.ule=30 --set detector.ule=31 --check 2>&1 >/dev/null); status=$?
+check "a name in two --set lists: exit 1" test "$status" -eq 1
+check "a name in two --set lists: one line naming it" one_line_naming "$err" --set detector.ule twice
+printf 'detector.window = 12\n' >"$work/a.conf"
+printf 'detector.horizon = 6\n' >"$work/b.conf"
+table=$("$bin" --config "$work/a.conf" --config "$work/b.conf" --print-config)
+check "two --config files merge: the first's" grep -qF "detector.window = 12" <<<"$table"
+check "two --config files merge: the second's" grep -qF "detector.horizon = 6" <<<"$table"
+err=$("$bin" --config "$work/a.conf" --config "$work/a.conf" --print-config 2>&1 >/dev/null)
+check "a name in two --config files: one line naming it" one_line_naming "$err" a.conf detector.window twice
+# Every argument checked before anything is opened: at once, without touching CAN.
+for camera in "shm:a/b" "shm:" "shm:$(head -c 300 /dev/zero | tr '\0' n)"; do
+  err=$(timeout 5 "$bin" --set detector.ule=30 --can ermnone0 --camera "$camera" 2>&1 >/dev/null); status=$?
+  check "camera '${camera:0:12}...': refused at once (exit 2)" test "$status" -eq 2
+  check "camera '${camera:0:12}...': one line naming --camera, not the CAN port" bash -c "one_line() { [ \"\$(wc -l <<<\"\$1\")\" -eq 1 ]; }; one_line '$err' && grep -qF -- '--camera' <<<'$err' && ! grep -q socketcan <<<'$err'"
+done
+err=$(timeout 5 "$bin" --set detector.ule=30 --can ermnone0 --camera shm:erm-x --log /nonexistent-dir/x.log 2>&1 >/dev/null); status=$?
+check "a log in no directory: refused before the CAN port (exit 1)" test "$status" -eq 1
+check "a log in no directory: one line naming it" one_line_naming "$err" "--log '/nonexistent-dir/x.log'" "No such file"
+for ticks in 99999999999999999999 -1 +5 " 5"; do
+  err=$("$bin" --set detector.ule=30 --ticks "$ticks" --check 2>&1 >/dev/null); status=$?
+  check "--ticks '$ticks': refused (exit 2)" test "$status" -eq 2
+done
+
 # The binary holds no host or simulator code (the CMake check's effect, seen in the symbols).
 symbols=$(nm -C "$bin" 2>/dev/null | grep -cE 'erm::(sim|cli|sim_tool|model_io::.*safetensors)::' || true)
 check "no erm::sim / erm::cli symbols in the firmware" test "$symbols" -eq 0

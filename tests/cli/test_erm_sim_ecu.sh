@@ -212,4 +212,23 @@ check "serve on no such CAN interface: exit 1, one line naming it" \
   bash -c "[ $status -eq 1 ] && [ $(wc -l <<<"$err") -eq 1 ] && grep -qF \"socketcan 'ermnone0'\" <<<\"$err\""
 check "serve left no camera channel behind" test ! -e /dev/shm/erm-test-serve
 
+# Issue 29: outputs never share a file; the log's write errors fail the run; --set and
+# --config repeat and merge; any other option given twice is refused.
+err=$("$bin" --scenario 1 --telemetry "$work/a.csv" --log "$work/./a.csv" 2>&1 >/dev/null); status=$?
+check "--log the same file as --telemetry: exit 2" test "$status" -eq 2
+check "--log the same file as --telemetry: one line naming both" one_line_naming "$err" --log --telemetry
+ln -s "$work/t.csv" "$work/link.csv"
+err=$("$bin" --scenario 1 --transitions "$work/t.csv" --log "$work/link.csv" 2>&1 >/dev/null); status=$?
+check "--log a link to --transitions' file: refused" one_line_naming "$err" --log --transitions
+echo "a good old log" >"$work/old.log"
+err=$( (ulimit -f 8; trap '' XFSZ; "$bin" --scenario 1 --log "$work/old.log") 2>&1 >/dev/null); status=$?
+check "a log that cannot be written whole: exit 1" test "$status" -eq 1
+check "a log that cannot be written whole: one line naming it and why" one_line_naming "$err" "--log '$work/old.log'" "File too large"
+check "a log that cannot be written whole: the old log untouched" grep -qx "a good old log" "$work/old.log"
+table=$("$bin" --scenario 1 --set detector.window=12 --set detector.horizon=6 --print-config 2>&1)
+check "two --set lists merge" grep -qF "detector.horizon = 6" <<<"$table"
+check "two --set lists merge (the first's too)" grep -qF "detector.window = 12" <<<"$table"
+err=$("$bin" --scenario 1 --scenario 2 --print-config 2>&1 >/dev/null); status=$?
+check "an option given twice: exit 2, one line naming it" one_line_naming "$err" "--scenario: given twice"
+
 finish

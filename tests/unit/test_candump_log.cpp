@@ -1,10 +1,15 @@
 // The candump log (drivers/can_log): lines exactly as `candump -L` writes them, every frame that
 // passed the logged port written in order once the log closes, and recording on the tick path
-// without a heap allocation.
+// without a heap allocation. Issue 29: written to NAME.partial and renamed, every write checked,
+// an old log untouched by a failed run, a kept .partial and a planted link left alone.
 
 #include <catch2/catch.hpp>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+
 #include <chrono>
+#include <csignal>
 #include <fstream>
 #include <string>
 #include <thread>
@@ -125,7 +130,7 @@ TEST_CASE("recording allocates nothing; a full queue drops and counts, never blo
   drivers::CandumpLog& l = *log.value();
   const hal::CanFrame f = frame(0x140, {1, 2, 3, 4, 5, 6, 7, 8});
   l.record(at_ms(0), f);
-  while (l.recorded() > 0 && lines_of(path).empty()) std::this_thread::sleep_for(std::chrono::milliseconds(5));  // the writer's buffers exist
+  while (l.written() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));  // the writer's buffers exist
 
   erm::test::AllocationScope scope;
   for (int i = 0; i < 1000; ++i) l.record(at_ms(i), f);
@@ -143,4 +148,72 @@ TEST_CASE("recording allocates nothing; a full queue drops and counts, never blo
   log = drivers::CandumpLog::open("/dev/null", "x");  // closes the first: everything recorded is written
   CHECK(lines_of(path).size() == recorded);
   ::unlink(path.c_str());
+}
+
+TEST_CASE("the log goes to NAME.partial and is renamed at the end; an old log survives a failed run") {
+  const std::string path = "/tmp/erm-test-candump-partial-" + std::to_string(::getpid()) + ".log";
+  std::ofstream(path) << "a good old log\n";
+  {
+    auto log = drivers::CandumpLog::open(path, "vcan0");
+    REQUIRE(log.ok());
+    log.value()->record(at_ms(0), frame(0x120, {1}));
+    CHECK(lines_of(path) == std::vector<std::string>{"a good old log"});  // untouched while the run goes on
+    CHECK(::access((path + ".partial").c_str(), F_OK) == 0);
+    CHECK(log.value()->finish().empty());
+    CHECK(log.value()->written() == 1);
+  }
+  CHECK(lines_of(path) == std::vector<std::string>{"(0000000000.000000) vcan0 120#01"});
+  CHECK(::access((path + ".partial").c_str(), F_OK) != 0);
+
+  // A write that fails (a file-size limit, as a full disk would): finish() names the log, the
+  // lines written and the reason; the old log stays, the partial file goes. In a child: the limit
+  // is the process's.
+  std::ofstream(path) << "a good old log\n";
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);
+    const rlimit limit{4096, 4096};
+    if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) ::_exit(10);
+    auto log = drivers::CandumpLog::open(path, "vcan0");
+    if (!log.ok()) ::_exit(11);
+    for (int i = 0; i < 1000; ++i) log.value()->record(at_ms(i), frame(0x120, {1, 2, 3, 4, 5, 6, 7, 8}));
+    const std::string problem = log.value()->finish();
+    const bool named = problem.rfind("--log '" + path + "': write failed after ", 0) == 0 && problem.find("File too large") != std::string::npos;
+    const bool counted = log.value()->written() > 0 && log.value()->written() < 1000 &&
+                         log.value()->written() + log.value()->unwritten() == 1000;
+    ::_exit(named && counted ? 0 : 12);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(child, &status, 0) == child);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  CHECK(lines_of(path) == std::vector<std::string>{"a good old log"});
+  CHECK(::access((path + ".partial").c_str(), F_OK) != 0);
+  ::unlink(path.c_str());
+}
+
+TEST_CASE("a kept NAME.partial, or a link planted there, is left alone: the log takes the next free name") {
+  const std::string path = "/tmp/erm-test-candump-kept-" + std::to_string(::getpid()) + ".log";
+  const std::string victim = path + ".victim";
+  std::ofstream(path + ".partial") << "a killed run's record\n";
+  std::ofstream(victim) << "keep\n";
+  REQUIRE(::symlink(victim.c_str(), (path + ".partial.1").c_str()) == 0);
+  {
+    auto log = drivers::CandumpLog::open(path, "vcan0");
+    REQUIRE(log.ok());
+    log.value()->record(at_ms(0), frame(0x110, {2}));
+    CHECK(log.value()->finish().empty());
+  }
+  CHECK(lines_of(path) == std::vector<std::string>{"(0000000000.000000) vcan0 110#02"});
+  CHECK(lines_of(path + ".partial") == std::vector<std::string>{"a killed run's record"});
+  CHECK(lines_of(victim) == std::vector<std::string>{"keep"});
+  CHECK(::access((path + ".partial.2").c_str(), F_OK) != 0);  // it was the one used, and renamed
+  for (const auto& f : {path, path + ".partial", path + ".partial.1", victim}) ::unlink(f.c_str());
+}
+
+TEST_CASE("a log path is checked before anything is opened") {
+  CHECK(drivers::CandumpLog::check_path("/tmp/x.log").empty());
+  CHECK(drivers::CandumpLog::check_path("/tmp") == "--log '/tmp': a directory");
+  CHECK(drivers::CandumpLog::check_path("/nonexistent-dir/x.log") == "--log '/nonexistent-dir/x.log': No such file or directory");
 }

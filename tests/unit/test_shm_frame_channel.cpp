@@ -1,7 +1,10 @@
 // The shared-memory camera channel (issue 19): frames round-trip whole, "no new frame" on a
 // re-read, latest wins, headers and names checked at open with one-line errors, one writer at a
 // time, torn and corrupt slots never returned, nothing allocated after set-up, a fast writer
-// against 100k reads, and a writer killed in the middle of a write.
+// against 100k reads, and a writer killed in the middle of a write. Issue 29: an object shrunk
+// under a reader (SIGBUS) is a read error, never a dead reader; a FIFO at the name is refused at
+// once; an object another user owns or may write is refused by both ends; a dead writer's
+// channel is reclaimed.
 #include <catch2/catch.hpp>
 
 #include <fcntl.h>
@@ -574,10 +577,13 @@ TEST_CASE("shm channel: a writer killed mid-write leaves the previous frame, nev
   REQUIRE(camera.torn_copies() == 0);
 
   // A new writer takes the channel over (the dead one's lock is gone with it), writes into the
-  // slot left open, and the same reader goes on.
+  // slot left open, and the same reader goes on. The dead writer had set the channel up, so the
+  // new one reclaims it: it unlinks the name at its end (nothing left behind for good).
+  REQUIRE(raw.header().writer_pid == static_cast<std::uint32_t>(child));
   {
     auto next = make_writer(channel.name);
-    REQUIRE_FALSE(next->created());
+    REQUIRE(next->created());
+    REQUIRE(raw.header().writer_pid == static_cast<std::uint32_t>(::getpid()));
     fill_frame(frames->published, 3);
     next->publish(frames->published);
     REQUIRE(raw.slot(1).seqlock.load() % 2 == 0);
@@ -585,7 +591,116 @@ TEST_CASE("shm channel: a writer killed mid-write leaves the previous frame, nev
     REQUIRE(is_frame(frames->read, 3));
     REQUIRE(camera.try_read_latest(frames->read) == Status::empty);
   }
-  REQUIRE(name_exists(channel.name));  // neither the dead writer nor the one that took over unlinked it
+  REQUIRE_FALSE(name_exists(channel.name));  // reclaimed: the writer that took over unlinked it
   REQUIRE(camera.torn_reads() == 0);
   REQUIRE(camera.crc_errors() == 0);
+}
+
+TEST_CASE("shm channel: an object shrunk under the reader is a read error for good, not SIGBUS", "[drivers][camera][shm][fork]") {
+  ShmName channel("shrunk");
+  auto frames = std::make_unique<Frames>();
+  auto writer = make_writer(channel.name);
+  auto reader = make_reader(channel.name);
+  fill_frame(frames->published, 1);
+  writer->publish(frames->published);
+  REQUIRE(reader->try_read_latest(frames->read) == Status::ok);
+  // Another process (as `truncate -s 64 /dev/shm/NAME` would) shrinks the object to its header
+  // and announces a new frame there: the reader's mapping of the slots now reaches past its end.
+  const int fd = ::shm_open(channel.name.c_str(), O_RDWR, 0);
+  REQUIRE(fd >= 0);
+  REQUIRE(::ftruncate(fd, 64) == 0);
+  void* page = ::mmap(nullptr, 64, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+  REQUIRE(page != MAP_FAILED);
+  static_cast<ShmHeader*>(page)->newest.store(2);
+  ::munmap(page, 64);
+  ::close(fd);
+  // In a child, so that a SIGBUS the guard misses kills the child, not the test: the reader's
+  // next reads fail, counted once, the frame it holds untouched.
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    fill_frame(frames->read, 7);
+    const bool failed = reader->try_read_latest(frames->read) == Status::io_error &&
+                        reader->try_read_latest(frames->read) == Status::io_error;
+    ::_exit(failed && reader->bus_errors() == 1 && is_frame(frames->read, 7) ? 0 : 1);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(child, &status, 0) == child);
+  CAPTURE(WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 0);
+}
+
+TEST_CASE("shm channel: a SIGBUS outside a guarded read still kills, as without the guard", "[drivers][camera][shm][fork]") {
+  ShmName channel("unguarded");
+  auto writer = make_writer(channel.name);
+  auto reader = make_reader(channel.name);  // installs the guard's handler
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    ::raise(SIGBUS);
+    ::_exit(0);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(child, &status, 0) == child);
+  REQUIRE(WIFSIGNALED(status));
+  REQUIRE(WTERMSIG(status) == SIGBUS);
+}
+
+TEST_CASE("shm channel: a FIFO at the name is refused at once by both ends", "[drivers][camera][shm][fork]") {
+  ShmName channel("fifo");
+  const std::string path = "/dev/shm" + channel.name;
+  REQUIRE(::mkfifo(path.c_str(), 0600) == 0);
+  const pid_t child = ::fork();  // a blocking open would hang: the child has 5 s
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    ::alarm(5);
+    const auto reader = ShmFrameReader::open(channel.name);
+    const auto writer = ShmFrameWriter::create(channel.name);
+    const bool refused = !reader.ok() && reader.error().find("not a shared-memory object") != std::string::npos && !writer.ok() &&
+                         writer.error().find("not a shared-memory object") != std::string::npos;
+    ::_exit(refused ? 0 : 1);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(child, &status, 0) == child);
+  ::unlink(path.c_str());
+  CAPTURE(WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 0);
+}
+
+TEST_CASE("shm channel: created 0600; an object anyone may write, or another user's, is refused by both ends", "[drivers][camera][shm]") {
+  ShmName channel("mode");
+  {
+    auto writer = make_writer(channel.name);
+    struct stat st {};
+    REQUIRE(::stat(("/dev/shm" + channel.name).c_str(), &st) == 0);
+    REQUIRE((st.st_mode & 0777) == 0600);
+    // Made world-writable under a running channel: a new reader refuses it.
+    REQUIRE(::chmod(("/dev/shm" + channel.name).c_str(), 0666) == 0);
+    const auto reader = ShmFrameReader::open(channel.name);
+    REQUIRE_FALSE(reader.ok());
+    REQUIRE(reader.error() == "shared-memory camera '" + channel.name + "': mode 0666: writable by its group or by anyone");
+  }
+  // Someone else's object, world-writable, at the name: the writer does not take it over.
+  const int fd = ::shm_open(channel.name.c_str(), O_RDWR | O_CREAT | O_EXCL, 0600);
+  REQUIRE(fd >= 0);
+  REQUIRE(::fchmod(fd, 0666) == 0);
+  const auto writer = ShmFrameWriter::create(channel.name);
+  REQUIRE_FALSE(writer.ok());
+  REQUIRE(writer.error().find("mode 0666") != std::string::npos);
+  // Another user's (as root only: chown needs the privilege).
+  if (::geteuid() == 0) {
+    REQUIRE(::fchmod(fd, 0600) == 0);
+    REQUIRE(::fchown(fd, 65534, 65534) == 0);
+    const auto foreign = ShmFrameWriter::create(channel.name);
+    REQUIRE_FALSE(foreign.ok());
+    REQUIRE(foreign.error().find("owned by uid 65534") != std::string::npos);
+    const auto foreign_reader = ShmFrameReader::open(channel.name);
+    REQUIRE_FALSE(foreign_reader.ok());
+    REQUIRE(foreign_reader.error().find("owned by uid 65534") != std::string::npos);
+  } else {
+    WARN("not root: the foreign-owner case needs chown");
+  }
+  ::close(fd);
 }

@@ -63,6 +63,7 @@ bool Args::parse(int argc, const char* const* argv, int first) {
     }
     const auto it = specs_.find(name);
     if (it == specs_.end()) throw UsageError("unknown option --" + echo(name) + " (see --help)");
+    if (values_.count(name) != 0 && !it->second.repeatable) throw UsageError("--" + name + ": given twice");
     if (it->second.metavar.empty()) {
       if (inline_value) throw UsageError("--" + name + " takes no value");
       values_.insert_or_assign(name, std::string("1"));  // a flag has no value; "1" marks it given
@@ -72,6 +73,7 @@ bool Args::parse(int argc, const char* const* argv, int first) {
       if (i + 1 >= argc) throw UsageError("--" + name + " needs a value " + it->second.metavar);
       values_[name] = argv[++i];
     }
+    all_values_[name].push_back(values_[name]);
   }
   if (given("help")) {
     std::cout << usage();
@@ -87,6 +89,17 @@ const Args::Spec& Args::spec(const std::string& name) const {
   const auto it = specs_.find(name);
   if (it == specs_.end()) throw std::logic_error("option --" + name + " was never declared");
   return it->second;
+}
+
+Args& Args::repeatable(const std::string& name) {
+  specs_.at(name).repeatable = true;
+  return *this;
+}
+
+std::vector<std::string> Args::get_all(const std::string& name) const {
+  (void)spec(name);
+  const auto it = all_values_.find(name);
+  return it == all_values_.end() ? std::vector<std::string>{} : it->second;
 }
 
 bool Args::given(const std::string& name) const {

@@ -104,13 +104,21 @@ struct Outputs {
   std::optional<cli::AtomicOutput> transitions;
 };
 
+// The file a path names, for telling two output options apart: through symbolic links and "..",
+// also when it does not exist yet.
+std::filesystem::path resolved(const std::string& path) {
+  std::error_code ec;
+  auto p = std::filesystem::weakly_canonical(path, ec);
+  return ec ? std::filesystem::absolute(path).lexically_normal() : p;
+}
+
 void open_outputs(Outputs& outputs, const cli::Args& args) {
-  if (args.given("telemetry") && args.given("transitions")) {
-    std::error_code ec;
-    const auto a = std::filesystem::weakly_canonical(args.get("telemetry"), ec);
-    const auto b = std::filesystem::weakly_canonical(args.get("transitions"), ec);
-    if (a == b) throw cli::UsageError("--transitions: the same file as --telemetry (" + cli::quote(args.get("transitions")) + ")");
-  }
+  // Two outputs in one file: one of them would be lost.
+  const char* names[] = {"telemetry", "transitions", "log"};
+  for (std::size_t i = 0; i < std::size(names); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (args.given(names[i]) && args.given(names[j]) && resolved(args.get(names[i])) == resolved(args.get(names[j])))
+        throw cli::UsageError(std::string("--") + names[i] + ": the same file as --" + names[j] + " (" + cli::quote(args.get(names[i])) + ")");
   if (args.given("telemetry")) outputs.telemetry.emplace(args.get("telemetry"));
   if (args.given("transitions")) outputs.transitions.emplace(args.get("transitions"));
 }
@@ -124,8 +132,8 @@ int ecu_command(int argc, const char* const* argv) {
                  "CAN bus. Lockstep unless --realtime. Configuration: erm-ecu's `name = value` file, then\n"
                  "--set; --print-config lists every parameter with its range. The model may be the int8\n"
                  "VAE (.ermq, as the firmware runs it) or the float VAE (.safetensors).");
-  args.option("config", "FILE", "configuration file (name = value lines)")
-      .option("set", "NAME=VALUE,...", "parameters over the file's, comma-separated")
+  args.option("config", "FILE", "configuration file (name = value lines); several merge in order")
+      .option("set", "NAME=VALUE,...", "parameters over the file's, comma-separated; may be given more than once")
       .flag("print-config", "print the parameter table with the values in effect, and exit")
       .option("scenario", "N|FILE", "scenario number (sim/scenarios) or file", "1")
       .option("speed", "KMH", "20: Test 1, the detector triggers; 30: Test 2, the test bench triggers at the scenario's distance", "20")
@@ -140,6 +148,7 @@ int ecu_command(int argc, const char* const* argv) {
       .option("transitions", "OUT", "the supervisor's transitions: .csv or .json")
       .option("log", "FILE", "the node's frames (sent and received) in candump's log format, interface 'loopback'")
       .flag("json", "print the run's summary as JSON");
+  args.repeatable("config").repeatable("set");
   if (!args.parse(argc, argv, 2)) return 0;
 
   ecu::EcuConfig config;
@@ -147,8 +156,11 @@ int ecu_command(int argc, const char* const* argv) {
   const auto check = [](const std::string& problem) {
     if (!problem.empty()) throw std::runtime_error(problem);
   };
-  if (args.given("config")) check(ecu::apply_config_file(config, args.get("config")));
-  if (args.given("set")) check(ecu::apply_assignments(config, args.get("set"), "--set"));
+  // Several --config files merge in order, then the --set lists; a name twice among the files,
+  // or among the lists, is refused (a --set may override a file).
+  ecu::SeenNames in_files, in_sets;
+  for (const std::string& file : args.get_all("config")) check(ecu::apply_config_file(config, file, &in_files));
+  for (const std::string& list : args.get_all("set")) check(ecu::apply_assignments(config, list, "--set", &in_sets));
   const auto test = sim::test_at_speed_kmh(args.get_double("speed"));
   if (!test) throw cli::UsageError("--speed: must be 20 (Test 1) or 30 (Test 2), got " + cli::quote(args.get("speed")));
   const double speed_kmh = sim::target_speed_kmh(*test);
@@ -270,6 +282,7 @@ int ecu_command(int argc, const char* const* argv) {
               << actuators.actuator_accepted << ", rejected " << actuators.actuator_rejected << ", missing "
               << actuators.actuator_missing << "\n";
   }
+  if (log) check(log->finish());  // the log whole, or one line naming it (exit 1)
   return 0;
 }
 

@@ -204,6 +204,8 @@ int serve_command(int argc, const char* const* argv) {
               << actuators.actuator_rejected << ", stale " << actuators.actuator_stale << ", held " << actuators.actuator_held
               << ", missing " << actuators.actuator_missing << "\n";
   }
+  if (log)
+    if (const std::string problem = log->finish(); !problem.empty()) throw cli::InputError(problem);  // exit 1, one line
   return 0;
 }
 
