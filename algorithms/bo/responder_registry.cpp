@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 
@@ -144,12 +145,14 @@ bool parse_held_action(std::string_view name, hal::Action& out) noexcept {
   if (values.size() >= text.size()) return false;
   std::copy(values.begin(), values.end(), text.begin());
   const char* const terminator = text.data() + values.size();
+  // ERANGE too: an underflow (hold:1e-400:0) is not the 0 strtod returns for it.
   char* end = nullptr;
+  errno = 0;
   const double a1 = std::strtod(text.data(), &end);
-  if (end == text.data() || *end != ':') return false;
+  if (end == text.data() || *end != ':' || errno == ERANGE) return false;
   const char* second = end + 1;
   const double a2 = std::strtod(second, &end);
-  if (end == second || end != terminator) return false;  // a NUL inside the name is junk too
+  if (end == second || end != terminator || errno == ERANGE) return false;  // a NUL inside the name is junk too
   const auto in_unit = [](double v) { return std::isfinite(v) && v >= 0.0 && v <= 1.0; };
   if (!in_unit(a1) || !in_unit(a2)) return false;
   out = {a1, a2};

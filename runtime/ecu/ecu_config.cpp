@@ -105,6 +105,7 @@ const std::vector<Parameter>& table() {
       {"model.path", "", "the VAE: .ermq = int8 (the default), .safetensors = float", "file",
        [](EcuConfig& c, std::string_view t) -> std::string {
          if (t.empty()) return "expected a file name";
+         if (t.size() >= 4096) return "a path of " + std::to_string(t.size()) + " characters, longer than a path can be (4095)";
          c.model_path = t;
          return {};
        },

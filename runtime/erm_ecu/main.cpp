@@ -61,13 +61,16 @@ constexpr const char* kUsage =
     "  --lockstep           tick when the vehicle's tick is complete, on its time line (the\n"
     "                       handshake with erm-sim serve); ends 2 s after the vehicle's last tick\n"
     "  --ticks N            stop after N ticks (default: until SIGINT, SIGTERM or SIGHUP)\n"
+    "  --camera-wait S      seconds to wait at start-up for the camera channel to appear (default 10)\n"
     "  --log FILE           every frame the node sends and receives, in candump's log format\n"
     "                       (written to FILE.partial, renamed at the end; a write error fails the run)\n"
     "  --json               the run's summary as JSON on stdout\n"
     "  --help               this text\n"
     "\n"
     "Start erm-ecu first, then erm-sim serve once erm-ecu says it is listening: it waits up to\n"
-    "10 s for the camera channel, and in lockstep the vehicle's first tick must reach it.\n";
+    "--camera-wait s for the camera channel, and in lockstep the vehicle's first tick must reach it.\n";
+
+constexpr long long kCameraWait_s = 10;  // start-up: the camera channel appears (--camera-wait)
 
 struct Options {
   // --config and --set may be given more than once: files merge in order, then the --set
@@ -80,6 +83,7 @@ struct Options {
   const char* camera = nullptr;
   const char* log = nullptr;
   long long ticks = 0;
+  long long camera_wait_s = kCameraWait_s;
   bool print_config = false;
   bool check = false;
   bool lockstep = false;
@@ -91,7 +95,6 @@ constexpr int kUsageError = 2;
 constexpr int kFailure = 1;
 constexpr int kIdleExit_ms = 2000;         // lockstep: the vehicle has gone
 constexpr int kFirstTickWait_ms = 60'000;  // lockstep: the vehicle's first tick (a slow start-up, a VM)
-constexpr int kCameraWait_ms = 10'000;     // start-up: the camera channel appears
 constexpr int kPollSlice_ms = 100;
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -111,7 +114,7 @@ int parse(int argc, char** argv, Options& options) {
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
     const bool takes_value = arg == "--config" || arg == "--set" || arg == "--can" || arg == "--camera" ||
-                             arg == "--log" || arg == "--ticks";
+                             arg == "--log" || arg == "--ticks" || arg == "--camera-wait";
     if (takes_value && i + 1 >= argc) return usage_error("missing value after", argv[i]);
     if (arg == "--help" || arg == "-h") {
       std::fputs(kUsage, stdout);
@@ -125,12 +128,15 @@ int parse(int argc, char** argv, Options& options) {
     } else if (arg == "--can") options.can = argv[++i];
     else if (arg == "--camera") options.camera = argv[++i];
     else if (arg == "--log") options.log = argv[++i];
-    else if (arg == "--ticks") {
+    else if (arg == "--ticks" || arg == "--camera-wait") {
       // from_chars: no sign, no spaces, and an overflow is an error, not LLONG_MAX.
+      const bool ticks = arg == "--ticks";
+      long long& value = ticks ? options.ticks : options.camera_wait_s;
       const char* text = argv[++i];
       const char* end = text + std::strlen(text);
-      const auto [stop, ec] = std::from_chars(text, end, options.ticks);
-      if (ec != std::errc() || stop != end || options.ticks < 0) return usage_error("--ticks: not a count:", text);
+      const auto [stop, ec] = std::from_chars(text, end, value);
+      if (ec != std::errc() || stop != end || value < 0 || (!ticks && value > 3600))
+        return usage_error(ticks ? "--ticks: not a count:" : "--camera-wait: not a number of seconds in [0, 3600]:", text);
     } else if (arg == "--print-config") options.print_config = true;
     else if (arg == "--check") options.check = true;
     else if (arg == "--lockstep") options.lockstep = true;
@@ -142,11 +148,11 @@ int parse(int argc, char** argv, Options& options) {
 
 // The camera channel, waited for at start-up while it is not there yet (the camera may come up
 // after the ECU); a channel that is refused (a FIFO, another user's) fails at once.
-base::Expected<std::unique_ptr<drivers::ShmFrameReader>> open_camera(std::string_view name) {
-  for (int waited = 0;; waited += kPollSlice_ms) {
+base::Expected<std::unique_ptr<drivers::ShmFrameReader>> open_camera(std::string_view name, long long wait_s) {
+  for (long long waited_ms = 0;; waited_ms += kPollSlice_ms) {
     bool not_yet = false;
     auto reader = drivers::ShmFrameReader::open(name, &not_yet);
-    if (reader.ok() || !not_yet || waited >= kCameraWait_ms || g_stop) return reader;
+    if (reader.ok() || !not_yet || waited_ms >= 1000 * wait_s || g_stop) return reader;
     ::poll(nullptr, 0, kPollSlice_ms);
   }
 }
@@ -352,7 +358,7 @@ int run(const Options& options) {
   if (!can.ok()) return fail(can.error());
   // From here on no frame is missed: a simulator in lockstep may start (the line says when).
   std::fprintf(stderr, "erm-ecu: listening on %s, waiting for the camera %s\n", options.can, options.camera);
-  auto camera = open_camera(options.camera + 4);
+  auto camera = open_camera(options.camera + 4, options.camera_wait_s);
   if (!camera.ok()) return fail(camera.error());
   std::unique_ptr<drivers::CandumpLog> log;
   if (options.log) {

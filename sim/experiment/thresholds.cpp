@@ -52,7 +52,10 @@ std::map<char, double> read_thresholds(const std::string& path, const std::strin
   if (key == kProductUleKey) check_product_block(root);
   for (const auto& [name, field] : root.at("locations").members()) {
     if (name.size() != 1 || name[0] < 'A' || name[0] > 'Z') field.fail("expected a location letter A-Z");
-    out[name[0]] = field.at(key).number_in(0.0, kMaxUle);
+    const double ule = field.at(key).number_in(0.0, kMaxUle);
+    // 0 is erm-ecu's "unset": a file that says 0 would leave the detector without a threshold.
+    if (!(ule > 0.0)) field.at(key).fail("must be > 0 (0 leaves detector.ule unset), got 0");
+    out[name[0]] = ule;
   }
   return out;
 }

@@ -4,11 +4,18 @@ is parsed by python-can, each frame decoded with erm.dbc by canmatrix (Debian's 
 codec), and every signal of erm's frames compared with the run's telemetry (CSV, one row per
 tick). The k-th ActuatorCommand and ErmStatus answer telemetry row k.
 
-Exit 0 when every signal matches; else 1, naming the first frame and signal that does not.
+Every line must be candump's format (else: the file and line named), every frame as long as the
+DBC says, and sealed as the DBC's Crc and AliveCounter signals say (CRC-8 SAE J1850 over the ID's
+low and high byte, then bytes 0..6; the DBC's layout of both checked first): a damaged frame or a
+DBC that no longer describes the bus fails here, before any signal is compared.
+
+Exit 0 when every signal matches; else 1, with one line naming the first problem (never a
+traceback).
 """
 import argparse
 import csv
 import math
+import re
 import sys
 
 import can
@@ -21,9 +28,51 @@ ERROR_TOLERANCE = 0.125 + 1e-9         # half of ErmStatus's 0.25
 MARGIN_MIN, MARGIN_MAX = -8191.75, 8191.75  # DetectionMargin's range (raw -32768 means none)
 
 
+LINE = re.compile(r"^\((\d+)\.(\d{6})\) (\S{1,15}) ([0-9A-F]{3}|[0-9A-F]{8})#(#[0-9A-F])?((?:[0-9A-F]{2})*)$")
+ERROR_FLAG = 0x20000000  # candump's error frames: ID with CAN_ERR_FLAG
+
+
+class Problem(Exception):
+    pass
+
+
 def fail(message):
     print("check_candump: " + message)
     sys.exit(1)
+
+
+def crc8(data):  # SAE J1850: polynomial 0x1D, initial 0xFF, final XOR 0xFF
+    crc = 0xFF
+    for b in data:
+        crc ^= b
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+    return crc ^ 0xFF
+
+
+def check_layout(db, dbc):
+    """Every frame carries Crc at bits 56..63 and AliveCounter at 48..51, little-endian, unsigned."""
+    for frame in db.frames:
+        for name, start, size in (("Crc", 56, 8), ("AliveCounter", 48, 4)):
+            s = frame.signal_by_name(name)
+            if s is None or s.start_bit != start or s.size != size or not s.is_little_endian or s.is_signed:
+                raise Problem(f"{dbc}: {frame.name}.{name}: expected {start}|{size}@1+, the bus's seal")
+
+
+def check_lines(log):
+    """candump's format, line by line, before python-can reads the file."""
+    with open(log) as f:
+        for n, line in enumerate(f, 1):
+            if not LINE.match(line.rstrip("\n")):
+                raise Problem(f"{log}:{n}: not a candump -L line: {line.rstrip()[:80]!r}")
+
+
+def check_frame(message, frame, where):
+    data = bytes(message.data)
+    if len(data) != frame.size:
+        raise Problem(f"{where}: {frame.name} of {len(data)} bytes, the DBC says {frame.size}")
+    if crc8([message.arbitration_id & 0xFF, message.arbitration_id >> 8] + list(data[:7])) != data[7]:
+        raise Problem(f"{where}: {frame.name}: CRC 0x{data[7]:02X} does not seal the frame")
 
 
 def main():
@@ -35,14 +84,28 @@ def main():
     parser.add_argument("--times", action="store_true", help="also: the frames' times are their ticks' (a log on the simulation's time line)")
     args = parser.parse_args()
 
+    try:
+        check(args)
+    except Problem as e:
+        fail(str(e))
+    except Exception as e:  # noqa: BLE001 -- one line, never a traceback
+        fail(f"{type(e).__name__}: {e}")
+
+
+def check(args):
     db = canmatrix.formats.loadp_flat(args.dbc)
+    check_layout(db, args.dbc)
+    check_lines(args.log)
     with open(args.telemetry, newline="") as f:
         rows = list(csv.DictReader(f))
     frames = {"ActuatorCommand": [], "ErmStatus": []}
-    for message in can.CanutilsLogReader(args.log):
+    for n, message in enumerate(can.CanutilsLogReader(args.log), 1):
+        if message.is_error_frame or message.arbitration_id & ERROR_FLAG:
+            continue
         frame = db.frame_by_id(canmatrix.ArbitrationId(message.arbitration_id))
         if frame is None:
-            fail(f"{args.log}: ID 0x{message.arbitration_id:X} is not in {args.dbc}")
+            raise Problem(f"{args.log}: ID 0x{message.arbitration_id:X} is not in {args.dbc}")
+        check_frame(message, frame, f"{args.log}:{n}")
         signals = {name: s.phys_value for name, s in frame.decode(bytes(message.data)).items()}
         raw = {name: s.raw_value for name, s in frame.decode(bytes(message.data)).items()}
         if frame.name in frames:
@@ -50,11 +113,11 @@ def main():
 
     for name, seen in frames.items():
         if len(seen) != len(rows):
-            fail(f"{len(seen)} {name} frames in {args.log}, {len(rows)} ticks in {args.telemetry}")
+            raise Problem(f"{len(seen)} {name} frames in {args.log}, {len(rows)} ticks in {args.telemetry}")
 
     def expect(ok, k, name, signal, got, want):
         if not ok:
-            fail(f"tick {k}: {name}.{signal} = {got}, telemetry says {want}")
+            raise Problem(f"tick {k}: {name}.{signal} = {got}, telemetry says {want}")
 
     for k, row in enumerate(rows):
         state = STATES[row["state"]]

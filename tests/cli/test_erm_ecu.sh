@@ -117,10 +117,17 @@ done
 err=$(timeout 5 "$bin" --set detector.ule=30 --can ermnone0 --camera shm:erm-x --log /nonexistent-dir/x.log 2>&1 >/dev/null); status=$?
 check "a log in no directory: refused before the CAN port (exit 1)" test "$status" -eq 1
 check "a log in no directory: one line naming it" one_line_naming "$err" "--log '/nonexistent-dir/x.log'" "No such file"
+err=$("$bin" --set detector.ule=30 --camera-wait 5000 --check 2>&1 >/dev/null); status=$?
+check "--camera-wait beyond an hour: refused (exit 2) naming it" bash -c "[ $status -eq 2 ] && grep -qF -- '--camera-wait' <<<\"$err\""
 for ticks in 99999999999999999999 -1 +5 " 5"; do
   err=$("$bin" --set detector.ule=30 --ticks "$ticks" --check 2>&1 >/dev/null); status=$?
   check "--ticks '$ticks': refused (exit 2)" test "$status" -eq 2
 done
+
+long_path=$(head -c 5000 /dev/zero | tr '\0' a).ermq
+err=$("$bin" --set "detector.ule=30,model.path=$long_path" --check 2>&1 >/dev/null); status=$?
+check "a 5,000-character model.path: exit 1" test "$status" -eq 1
+check "a 5,000-character model.path: one short line naming it" bash -c "[ \$(wc -l <<<\"$err\") -eq 1 ] && [ \${#err} -lt 300 ] && grep -qF model.path <<<\"$err\""
 
 # The binary holds no host or simulator code (the CMake check's effect, seen in the symbols).
 symbols=$(nm -C "$bin" 2>/dev/null | grep -cE 'erm::(sim|cli|sim_tool|model_io::.*safetensors)::' || true)

@@ -72,6 +72,11 @@ printf '30\n31\nabc\n' > "$work/bad.txt"
 : > "$work/empty.txt"
 expect_one_line_error 1 'bad\.txt:3: not a number' -- "$bin" calibrate --errors "$work/bad.txt"
 expect_one_line_error 1 'empty\.txt: no values' -- "$bin" calibrate --errors "$work/empty.txt"
+# e_t's domain, [0, 12288]: a value beyond it is refused by line, in calibrate and in detect, the
+# value echoed as written (not as a 300-digit number).
+printf '10\n12\n1e300\n' >"$work/huge.txt"
+expect_one_line_error 1 "huge\.txt:3: must be in \[0, 12288\], got '1e300'" -- "$bin" calibrate --errors "$work/huge.txt"
+expect_one_line_error 1 "huge\.txt:3: must be in \[0, 12288\], got '1e300'" -- "$bin" detect --errors "$work/huge.txt" --ule 35
 expect_one_line_error 1 'missing\.txt: cannot open' -- "$bin" calibrate --errors "$work/missing.txt"
 expect_one_line_error 2 'rho: must be in \(0, 1\)' -- "$bin" calibrate --errors "$work/nominal.txt" --rho 1.5
 expect_one_line_error 2 'rho: expected a number' -- "$bin" calibrate --errors "$work/nominal.txt" --rho x
@@ -87,8 +92,8 @@ expect_one_line_error 2 'missing --ule' -- "$bin" detect --errors "$work/flat.tx
 expect_one_line_error 2 "unknown command" -- "$bin" fly
 # Bad input (issue 18): negative errors, directories, endless and huge files, long values.
 printf '30\n-2.5\n31\n' > "$work/negative.txt"
-expect_one_line_error 1 'negative\.txt:2: must be >= 0, got .-2\.5.' -- "$bin" calibrate --errors "$work/negative.txt" --dist lognorm
-expect_one_line_error 1 'negative\.txt:2: must be >= 0' -- "$bin" detect --errors "$work/negative.txt" --ule 35
+expect_one_line_error 1 'negative\.txt:2: must be in \[0, 12288\], got .-2\.5.' -- "$bin" calibrate --errors "$work/negative.txt" --dist lognorm
+expect_one_line_error 1 'negative\.txt:2: must be in \[0, 12288\]' -- "$bin" detect --errors "$work/negative.txt" --ule 35
 expect_one_line_error 2 "ule: must be in \[0, 12288\], got '-1'" -- "$bin" detect --errors "$work/flat.txt" --ule -1
 mkdir -p "$work/adir"
 expect_one_line_error 1 'adir: is a directory' -- "$bin" calibrate --errors "$work/adir"

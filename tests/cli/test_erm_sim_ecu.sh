@@ -202,7 +202,7 @@ err=$("$serve" serve --can vcan0 --camera /dev/shm/x 2>&1 >/dev/null); status=$?
 check "serve --camera without shm: exit 2, names the value" bash -c "[ $status -eq 2 ] && grep -qF /dev/shm/x <<<'$err'"
 err=$("$serve" serve --can vcan0 --speed 25 2>&1 >/dev/null); status=$?
 check "serve --speed 25: exit 2" test "$status" -eq 2
-for bad in 5:7 5 -1:0 5:x ""; do
+for bad in 5:7 5 -1:0 5:x "" 99999999999999999999999:1 1:99999999999999999999999 +5:1 5:+1 5:1:1; do
   err=$("$serve" serve --can vcan0 --policy-silence "$bad" 2>&1 >/dev/null); status=$?
   check "serve --policy-silence '$bad': exit 2, one line naming it" \
     bash -c "[ $status -eq 2 ] && [ $(wc -l <<<"$err") -eq 1 ] && grep -qF -- '--policy-silence' <<<'$err'"

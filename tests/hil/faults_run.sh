@@ -20,15 +20,15 @@ ip link set "$iface" down && ip link set "$iface" mtu 72 && ip link set "$iface"
 start() {  # start NAME TICKS: candump and erm-ecu (real time) for run NAME, then the vehicle
   candump -L "$iface,#FFFFFFFF" >"$out/$1.log" &  # ,#mask: error frames too
   dump=$!
-  "$bin/erm-ecu" --set "detector.ule=$ule" --can "$iface" --camera "shm:erm-hil-$1" --json >"$out/$1.json" 2>"$out/$1.err" &
+  "$bin/erm-ecu" --camera-wait 300 --set "detector.ule=$ule" --can "$iface" --camera "shm:erm-hil-$1" --json >"$out/$1.json" 2>"$out/$1.err" &
   ecu=$!
   i=0
-  until grep -q "listening on" "$out/$1.err" 2>/dev/null || [ $i -ge 300 ]; do sleep 0.1; i=$((i + 1)); done
+  until grep -q "listening on" "$out/$1.err" 2>/dev/null || [ $i -ge 1200 ]; do sleep 0.1; i=$((i + 1)); done  # 120 s at most
   "$bin/erm-sim" serve --can "$iface" --camera "shm:erm-hil-$1" --scenario 1 --realtime --ticks "$2" --json \
     >"$out/$1_serve.json" 2>"$out/$1_serve.err" &
   serve=$!
   i=0  # until the vehicle drives: its first policy commands are on the bus
-  until [ "$(grep -c ' 110#' "$out/$1.log" 2>/dev/null)" -ge 5 ] || [ $i -ge 600 ]; do sleep 0.1; i=$((i + 1)); done
+  until [ "$(grep -c ' 110#' "$out/$1.log" 2>/dev/null)" -ge 5 ] || [ $i -ge 1200 ]; do sleep 0.1; i=$((i + 1)); done
 }
 # await_monitoring NAME: until erm's newest ActuatorCommand on the bus says monitoring (state 0),
 # at most 200 of its commands (10 s of ticks) after the call, or 60 s if it sends none; the

@@ -11,15 +11,15 @@
 set -u
 bin="$1" iface="$2" out="$3" ule="$4" runs="$5" kills="$6"
 mkdir -p "$out"
-listening() {  # listening ERR_FILE (30 s at most)
+listening() {  # listening ERR_FILE (120 s at most)
   i=0
-  until grep -q "listening on" "$1" 2>/dev/null || [ $i -ge 300 ]; do sleep 0.1; i=$((i + 1)); done
+  until grep -q "listening on" "$1" 2>/dev/null || [ $i -ge 1200 ]; do sleep 0.1; i=$((i + 1)); done
 }
 
 seed=0
 while [ $seed -lt "$runs" ]; do
   seed=$((seed + 1))
-  "$bin/erm-ecu" --set "detector.ule=$ule" --can "$iface" --camera "shm:erm-hil-silence-$seed" --lockstep \
+  "$bin/erm-ecu" --camera-wait 300 --set "detector.ule=$ule" --can "$iface" --camera "shm:erm-hil-silence-$seed" --lockstep \
     --log "$out/silence$seed.log" --json >"$out/silence$seed.json" 2>"$out/silence$seed.err" &
   ecu=$!
   listening "$out/silence$seed.err"
@@ -35,7 +35,7 @@ monitoring() { grep -c ' 120#[0-9A-F]\{8\}00' "$log" 2>/dev/null; }  # ActuatorC
 failsafe() { grep -cE ' 120#00000080[0-9A-F][26AE]' "$log" 2>/dev/null; }  # ... the failsafe's: full brake, straight, state 2
 candump -L "$iface" >"$log" &
 dump=$!
-"$bin/erm-ecu" --set "detector.ule=$ule" --can "$iface" --camera shm:erm-hil-kill --json >"$out/kill.json" 2>"$out/kill.err" &
+"$bin/erm-ecu" --camera-wait 300 --set "detector.ule=$ule" --can "$iface" --camera shm:erm-hil-kill --json >"$out/kill.json" 2>"$out/kill.err" &
 ecu=$!
 listening "$out/kill.err"
 rep=0 killed=0
@@ -44,13 +44,13 @@ while [ $rep -lt "$kills" ]; do
   before=$(monitoring)
   "$bin/erm-sim" serve --can "$iface" --camera shm:erm-hil-kill --scenario 4 --realtime --json >/dev/null 2>>"$out/kill_serve.err" &
   serve=$!
-  i=0  # until erm has sent 3 more monitoring commands (30 s at most)
-  until [ "$(monitoring)" -ge $((before + 3)) ] || [ $i -ge 300 ]; do sleep 0.1; i=$((i + 1)); done
+  i=0  # until erm has sent 3 more monitoring commands (120 s at most)
+  until [ "$(monitoring)" -ge $((before + 3)) ] || [ $i -ge 1200 ]; do sleep 0.1; i=$((i + 1)); done
   safe=$(failsafe)
   kill -KILL "$serve" && killed=$((killed + 1))
   wait "$serve" 2>/dev/null
-  i=0  # erm alone: until its failsafe's command is on the bus (10 s at most)
-  until [ "$(failsafe)" -gt "$safe" ] || [ $i -ge 100 ]; do sleep 0.1; i=$((i + 1)); done
+  i=0  # erm alone: until its failsafe's command is on the bus (30 s at most)
+  until [ "$(failsafe)" -gt "$safe" ] || [ $i -ge 300 ]; do sleep 0.1; i=$((i + 1)); done
 done
 echo "$killed" >"$out/killed"
 kill -TERM "$ecu"

@@ -12,9 +12,9 @@ bin="$1" iface="$2" out="$3"
 shift 3
 mkdir -p "$out"
 
-listening() {  # listening ERR_FILE: until erm-ecu says it listens on the bus (30 s at most)
+listening() {  # listening ERR_FILE: until erm-ecu says it listens on the bus (120 s at most)
   i=0
-  while [ $i -lt 300 ]; do
+  while [ $i -lt 1200 ]; do
     grep -q "listening on" "$1" 2>/dev/null && return 0
     sleep 0.1
     i=$((i + 1))
@@ -30,7 +30,7 @@ two_processes() {  # two_processes NAME ECU_ARGS... -- SERVE_ARGS...: erm-ecu fi
   while [ "$1" != "--" ]; do ecu_args="$ecu_args $1"; shift; done
   shift
   # shellcheck disable=SC2086 # word splitting of the collected arguments is intended
-  "$bin/erm-ecu" $ecu_args --can "$iface" --json >"$out/$name.json" 2>"$out/$name.err" &
+  "$bin/erm-ecu" --camera-wait 300 $ecu_args --can "$iface" --json >"$out/$name.json" 2>"$out/$name.err" &
   ecu=$!
   listening "$out/$name.err" || { kill "$ecu"; return 1; }
   "$bin/erm-sim" serve --can "$iface" "$@"
@@ -51,7 +51,7 @@ for pair in "$@"; do
 done
 # Real time: the vehicle runs 200 ticks; erm-ecu runs until it is told to stop.
 ule="${1#*=}"
-"$bin/erm-ecu" --set "detector.ule=$ule" --can "$iface" --camera shm:erm-hil-rt --json >"$out/rt.json" 2>"$out/rt.err" &
+"$bin/erm-ecu" --camera-wait 300 --set "detector.ule=$ule" --can "$iface" --camera shm:erm-hil-rt --json >"$out/rt.json" 2>"$out/rt.err" &
 ecu=$!
 listening "$out/rt.err" || status=1
 "$bin/erm-sim" serve --can "$iface" --camera shm:erm-hil-rt --scenario 1 --realtime --ticks 200 --json \

@@ -6,6 +6,7 @@
 
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -138,6 +139,66 @@ TEST_CASE("AtomicOutput: a symbolic link stays and its file is replaced") {
   out.commit();
   CHECK(fs::is_symlink(dir.path / "link.txt"));
   CHECK(content(dir.file("real.txt")) == "new");
+}
+
+TEST_CASE("AtomicOutput: a link planted at NAME.partial, or a kept one, is left alone; the next free name is taken") {
+  const TempDir dir;
+  const std::string path = dir.file("telemetry.csv");
+  const std::string victim = dir.file("victim");
+  write_file(victim, "keep");
+  fs::create_symlink(victim, path + ".partial");
+  {
+    AtomicOutput out(path, std::ios::out, AtomicOutput::Temporary::partial);
+    CHECK(out.temp_path() == path + ".partial.1");
+    out << "rows";
+    out.commit();
+  }
+  CHECK(content(victim) == "keep");  // not written through the link
+  CHECK(content(path) == "rows");
+  CHECK(fs::is_symlink(path + ".partial"));
+  // A .partial kept from a killed run: left, its record intact.
+  fs::remove(path + ".partial");
+  write_file(path + ".partial", "a killed run's rows");
+  {
+    AtomicOutput out(path, std::ios::out, AtomicOutput::Temporary::partial);
+    CHECK(out.temp_path() != path + ".partial");
+    out << "new rows";
+    out.commit();
+  }
+  CHECK(content(path + ".partial") == "a killed run's rows");
+  CHECK(content(path) == "new rows");
+}
+
+TEST_CASE("AtomicOutput: a hidden temporary goes with SIGTERM, and a dead process's is swept") {
+  const TempDir dir;
+  const std::string path = dir.file("dataset.bin");
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    ::signal(SIGTERM, SIG_DFL);  // as in a tool; the test framework handles it otherwise
+    AtomicOutput out(path);
+    out << "half a dataset";
+    out.flush();
+    ::raise(SIGTERM);  // as `kill -TERM` would, mid-write
+    ::_exit(0);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(child, &status, 0) == child);
+  CHECK(WIFSIGNALED(status));
+  CHECK(WTERMSIG(status) == SIGTERM);  // still the signal's death, after the clean-up
+  CHECK(dir.entries() == 0);
+  // One left by a process that is gone (SIGKILL: no handler runs): the next output sweeps it;
+  // a live process's is left.
+  write_file(dir.file(".dataset.bin.tmp.2147483646.0"), "stale");
+  write_file(dir.file(".dataset.bin.tmp." + std::to_string(::getpid()) + ".999"), "live");
+  {
+    AtomicOutput out(path);
+    out << "whole";
+    out.commit();
+  }
+  CHECK_FALSE(fs::exists(dir.file(".dataset.bin.tmp.2147483646.0")));
+  CHECK(fs::exists(dir.file(".dataset.bin.tmp." + std::to_string(::getpid()) + ".999")));
+  CHECK(content(path) == "whole");
 }
 
 TEST_CASE("prepare_output_directory creates the directory and checks it can take a file") {

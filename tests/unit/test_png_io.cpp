@@ -280,6 +280,58 @@ TEST_CASE("read_png refuses an image by its header, before decoding or allocatin
   CHECK(error_of_read("/tmp") == "/tmp: is a directory, not a file");
 }
 
+TEST_CASE("read_png refuses an IDAT stream that goes on past the image, without inflating it all") {
+  // A 64 x 64 RGBA image (64 rows of a filter byte and 256 bytes), then 64 MiB more of zeros in
+  // the same zlib stream: a few hundred kilobytes of file that libpng would inflate to the end.
+  std::string raw(64 * 257, '\0');
+  std::string zeros(1 << 20, '\0');
+  z_stream z{};
+  REQUIRE(deflateInit(&z, 9) == Z_OK);
+  std::string compressed(1 << 20, '\0');
+  z.next_out = reinterpret_cast<Bytef*>(compressed.data());
+  z.avail_out = static_cast<uInt>(compressed.size());
+  z.next_in = reinterpret_cast<Bytef*>(raw.data());
+  z.avail_in = static_cast<uInt>(raw.size());
+  REQUIRE(deflate(&z, Z_NO_FLUSH) == Z_OK);
+  for (int i = 0; i < 64; ++i) {
+    z.next_in = reinterpret_cast<Bytef*>(zeros.data());
+    z.avail_in = static_cast<uInt>(zeros.size());
+    REQUIRE(deflate(&z, Z_NO_FLUSH) == Z_OK);
+  }
+  REQUIRE(deflate(&z, Z_FINISH) == Z_STREAM_END);
+  compressed.resize(z.total_out);
+  deflateEnd(&z);
+  std::string png = "\x89PNG\r\n\x1a\n";
+  std::string ihdr;
+  put_u32(ihdr, 64);
+  put_u32(ihdr, 64);
+  ihdr += std::string("\x08\x06\x00\x00\x00", 5);  // 8 bits, RGBA, deflate, no filter, no interlace
+  put_chunk(png, "IHDR", ihdr);
+  put_chunk(png, "IDAT", compressed);
+  put_chunk(png, "IEND", "");
+  const TempFile bomb("bomb.png");
+  std::ofstream(bomb.path, std::ios::binary) << png;
+  CHECK(error_of_read(bomb.path) == bomb.path + ": IDAT: more image data than 64x64 pixels need (16448 bytes)");
+  // The same image with its stream ending where the image does reads.
+  z = z_stream{};
+  REQUIRE(deflateInit(&z, 9) == Z_OK);
+  std::string exact(1 << 16, '\0');
+  z.next_out = reinterpret_cast<Bytef*>(exact.data());
+  z.avail_out = static_cast<uInt>(exact.size());
+  z.next_in = reinterpret_cast<Bytef*>(raw.data());
+  z.avail_in = static_cast<uInt>(raw.size());
+  REQUIRE(deflate(&z, Z_FINISH) == Z_STREAM_END);
+  exact.resize(z.total_out);
+  deflateEnd(&z);
+  std::string good = "\x89PNG\r\n\x1a\n";
+  put_chunk(good, "IHDR", ihdr);
+  put_chunk(good, "IDAT", exact);
+  put_chunk(good, "IEND", "");
+  const TempFile fine("fine.png");
+  std::ofstream(fine.path, std::ios::binary) << good;
+  CHECK(read_png(fine.path).width == 64);
+}
+
 TEST_CASE("write_png never removes what was at the path when the write fails") {
   // libpng's png_image_write_to_file unlinks its output on failure; as root that removed a
   // device node given as --out. A full disk is simulated with a private copy of /dev/full.

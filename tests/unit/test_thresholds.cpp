@@ -34,8 +34,8 @@ std::string error_of(const std::function<void()>& f) {
 }  // namespace
 
 TEST_CASE("thresholds: a well-formed file reads per location") {
-  write(R"({"format": "erm-thresholds/1", "locations": {"A": {"ule": 32.9, "ule_detector": 55.7}, "B": {"ule": 0, "ule_detector": 1}}})");
-  CHECK(read_thresholds(kPath) == std::map<char, double>{{'A', 32.9}, {'B', 0.0}});
+  write(R"({"format": "erm-thresholds/1", "locations": {"A": {"ule": 32.9, "ule_detector": 55.7}, "B": {"ule": 0.5, "ule_detector": 1}}})");
+  CHECK(read_thresholds(kPath) == std::map<char, double>{{'A', 32.9}, {'B', 0.5}});
   CHECK(read_threshold(kPath, 'A', "ule_detector") == 55.7);
   std::remove(kPath.c_str());
 }
@@ -49,6 +49,9 @@ TEST_CASE("thresholds: format, range and missing locations are one-line errors n
   CHECK(error_of([] { read_thresholds(kPath); }) == kPath + ": locations.A.ule: must be in [0, 12288], got 20000");
   write(R"({"format": "erm-thresholds/1", "locations": {"A": {"ule": -1}}})");
   CHECK(error_of([] { read_thresholds(kPath); }) == kPath + ": locations.A.ule: must be in [0, 12288], got -1");
+  // 0 would read "detector.ule: not set" later, naming neither the file nor the field.
+  write(R"({"format": "erm-thresholds/1", "locations": {"A": {"ule": 30}, "B": {"ule": 0}}})");
+  CHECK(error_of([] { read_thresholds(kPath); }) == kPath + ": locations.B.ule: must be > 0 (0 leaves detector.ule unset), got 0");
   write(R"({"format": "erm-thresholds/1", "locations": {"A": {"ule": 30}}})");
   CHECK(error_of([] { read_threshold(kPath, 'C'); }) == kPath + ": locations: no location 'C' (the scenario's), key 'ule'");
   std::remove(kPath.c_str());

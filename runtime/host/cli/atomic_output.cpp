@@ -1,10 +1,14 @@
 #include "runtime/host/cli/atomic_output.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
@@ -15,13 +19,79 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Unique per process and output, so two outputs of one run never share a temporary.
+// ".NAME.tmp.PID.N": unique per process and output, so two outputs of one run never share one.
 std::string temporary_beside(const fs::path& target) {
   static std::atomic<unsigned> counter{0};
   const std::string name = "." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
                            std::to_string(counter.fetch_add(1));
   return (target.parent_path() / name).string();
 }
+
+// Removes the hidden temporaries of `target` left by processes that are gone (killed before
+// they could): ".NAME.tmp.PID.N" with no process PID.
+void sweep_stale_temporaries(const fs::path& target) {
+  const std::string prefix = "." + target.filename().string() + ".tmp.";
+  std::error_code ec;
+  const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());
+    const auto dot = rest.find('.');
+    if (dot == std::string::npos || dot == 0 || rest.find_first_not_of("0123456789.") != std::string::npos) continue;
+    const long pid = std::strtol(rest.substr(0, dot).c_str(), nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove(it->path(), ec);
+  }
+}
+
+// The hidden temporaries of this process, for the signal handler: fixed slots, no allocation
+// in the handler. A slot is claimed with `used` and its path written before `ready` is set.
+struct LiveTemporary {
+  std::atomic<bool> used{false}, ready{false};
+  char path[4096]{};
+};
+LiveTemporary g_live[64];
+
+extern "C" void remove_temporaries_and_die(int signal) {
+  for (LiveTemporary& t : g_live)
+    if (t.ready.load()) ::unlink(t.path);
+  ::signal(signal, SIG_DFL);
+  ::raise(signal);
+}
+
+// Where a signal would end the process as it stands (SIG_DFL), it removes the temporaries first;
+// a signal the tool handles itself (erm-sim serve's, a test framework's) is left to it.
+void install_signal_cleanup() {
+  for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction current {};
+    if (::sigaction(signal, nullptr, &current) != 0 || (current.sa_flags & SA_SIGINFO) != 0 || current.sa_handler != SIG_DFL) continue;
+    struct sigaction action {};
+    action.sa_handler = remove_temporaries_and_die;
+    sigemptyset(&action.sa_mask);
+    ::sigaction(signal, &action, nullptr);
+  }
+}
+
+int register_temporary(const std::string& path) {
+  if (path.size() >= sizeof(LiveTemporary::path)) return -1;
+  for (int k = 0; k < static_cast<int>(std::size(g_live)); ++k) {
+    bool expected = false;
+    if (!g_live[k].used.compare_exchange_strong(expected, true)) continue;
+    std::memcpy(g_live[k].path, path.c_str(), path.size() + 1);
+    g_live[k].ready.store(true);
+    return k;
+  }
+  return -1;  // more than 64 at once: this one is not removed on a signal
+}
+
+void unregister_temporary(int slot) {
+  if (slot < 0) return;
+  g_live[slot].ready.store(false);
+  g_live[slot].used.store(false);
+}
+
+// Creates `path` exclusively, never through a link: its descriptor, or -1 (errno set).
+int create_exclusive(const std::string& path) { return ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666); }
 
 std::string reason(int error) { return error != 0 ? std::strerror(error) : "I/O error"; }
 
@@ -71,13 +141,37 @@ AtomicOutput::AtomicOutput(std::string path, std::ios::openmode mode, Temporary 
   }
   if (fs::path(target_).filename().empty()) throw InputError(path_ + ": cannot write: not a file name");
   const bool partial = temporary == Temporary::partial;
-  temp_ = in_place ? target_ : partial ? target_ + ".partial"
-                                       : temporary_beside(target_);
   keep_on_discard_ = partial;
-
-  errno = 0;
-  if (!buffer_.open(temp_, mode | std::ios::out | std::ios::trunc)) {
-    throw InputError(path_ + ": cannot write: " + reason(errno));
+  if (in_place) {
+    temp_ = target_;
+    errno = 0;
+    if (!buffer_.open(temp_, mode | std::ios::out | std::ios::trunc)) throw InputError(path_ + ": cannot write: " + reason(errno));
+  } else {
+    if (!partial) {
+      sweep_stale_temporaries(target_);
+      install_signal_cleanup();
+    }
+    // The first free name: a kept .partial (a killed run's record) or a planted file is left.
+    int created = -1;
+    for (int k = 0; created < 0; ++k) {
+      temp_ = partial ? target_ + ".partial" + (k == 0 ? std::string() : "." + std::to_string(k)) : temporary_beside(target_);
+      created = create_exclusive(temp_);
+      if (created < 0 && (errno != EEXIST || k == 99)) throw InputError(path_ + ": cannot write: " + reason(errno));
+    }
+    struct stat made {
+    }, opened{};
+    const bool made_ok = ::fstat(created, &made) == 0;
+    errno = 0;
+    const bool open_ok = buffer_.open(temp_, mode | std::ios::out | std::ios::trunc) != nullptr;
+    const int open_error = errno;
+    const bool same = made_ok && open_ok && ::fstat(buffer_.fd(), &opened) == 0 && made.st_dev == opened.st_dev && made.st_ino == opened.st_ino;
+    ::close(created);
+    if (!same) {
+      if (open_ok) buffer_.close();
+      ::unlink(temp_.c_str());
+      throw InputError(path_ + ": cannot write: " + (open_ok ? std::string("the temporary file was replaced while it was opened") : reason(open_error)));
+    }
+    if (!partial) live_slot_ = register_temporary(temp_);
   }
   open_ = true;
   rdbuf(&buffer_);
@@ -92,6 +186,8 @@ void AtomicOutput::discard() noexcept {
   open_ = false;
   buffer_.close();
   if (temp_ != target_ && !keep_on_discard_) std::remove(temp_.c_str());
+  unregister_temporary(live_slot_);
+  live_slot_ = -1;
 }
 
 void AtomicOutput::commit() {
@@ -106,11 +202,15 @@ void AtomicOutput::commit() {
   const bool in_place = temp_ == target_;
   if (!written || !closed) {
     if (!in_place) std::remove(temp_.c_str());
+    unregister_temporary(live_slot_);
+    live_slot_ = -1;
     throw InputError(path_ + ": write failed: " + reason(error));
   }
   if (in_place) return;
   std::error_code ec;
   fs::rename(temp_, target_, ec);
+  unregister_temporary(live_slot_);
+  live_slot_ = -1;
   if (ec) {
     std::remove(temp_.c_str());
     throw InputError(path_ + ": cannot rename " + temp_ + " into place: " + ec.message());

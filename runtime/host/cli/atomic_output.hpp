@@ -16,6 +16,13 @@
 // instead, visible beside the target and kept if the process dies before commit(), so a killed
 // run leaves what it had recorded; a failed commit() still removes it.
 //
+// Temporaries are created exclusively and never through a symbolic link (O_EXCL | O_NOFOLLOW,
+// and the file then opened checked to be the one created): a name planted beside the target, or
+// a .partial kept from a killed run, is left alone and the next free name taken
+// ("NAME.partial.1", ...). A hidden temporary is removed when SIGINT, SIGTERM or SIGHUP ends the
+// process (where nothing else handles them), and hidden temporaries of processes that are gone
+// are swept when the next output of that name is created.
+//
 // Constructing one is also the early check of an output path (item: fail before a long run):
 // open every AtomicOutput up front, write and commit them at the end.
 
@@ -32,6 +39,7 @@ namespace detail {
 class ErrnoFilebuf : public std::filebuf {
  public:
   int first_error() const { return first_error_; }
+  int fd() { return _M_file.fd(); }  // libstdc++'s: to check which file was opened
 
  protected:
   int_type overflow(int_type c) override;
@@ -71,6 +79,7 @@ class AtomicOutput : public std::ostream {
   detail::ErrnoFilebuf buffer_;
   bool open_ = false;
   bool keep_on_discard_ = false;
+  int live_slot_ = -1;  // its slot in the signal handler's list of hidden temporaries
 };
 
 // The early check alone: the temporary file is created and removed again. Throws as above.

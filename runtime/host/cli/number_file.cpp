@@ -1,5 +1,7 @@
 #include "runtime/host/cli/number_file.hpp"
 
+#include <cmath>
+
 #include <fstream>
 #include <sstream>
 #include <string_view>
@@ -71,7 +73,7 @@ class LineReader {
 
 }  // namespace
 
-std::vector<double> read_numbers(const std::string& path, const std::string& column, double minimum) {
+std::vector<double> read_numbers(const std::string& path, const std::string& column, double minimum, double maximum) {
   check_input_file(path, kMaxNumberFileBytes, "a number file");
   LineReader reader(path, kMaxNumberFileBytes);
   std::vector<double> values;
@@ -99,7 +101,11 @@ std::vector<double> read_numbers(const std::string& path, const std::string& col
     }
     const auto value = parse_double(cell);
     if (!value) throw InputError(where + "not a number: " + quote(cell));
-    if (*value < minimum) throw InputError(where + "must be >= " + format_minimum(minimum) + ", got " + quote(cell));
+    if (*value < minimum || *value > maximum) {
+      const std::string range = std::isinf(maximum) ? ">= " + format_minimum(minimum)
+                                                    : "in [" + format_minimum(minimum) + ", " + format_minimum(maximum) + "]";
+      throw InputError(where + "must be " + range + ", got " + quote(cell));
+    }
     if (values.size() == kMaxNumbers) throw InputError(path + ": more than " + std::to_string(kMaxNumbers) + " values");
     values.push_back(*value);
   }

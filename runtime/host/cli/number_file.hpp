@@ -24,10 +24,11 @@ inline constexpr std::size_t kMaxNumbers = 100'000'000;
 inline constexpr std::size_t kMaxNumberLineBytes = 1 << 16;
 
 // `column` empty: the whole line is the value. Otherwise the file is CSV and the first
-// non-comment line is its header. Values below `minimum` are refused by line ("must be >= 0").
-// Throws InputError for a missing or unreadable file, a missing column, a bad value, or no
-// values at all.
+// non-comment line is its header. Values outside [minimum, maximum] are refused by line
+// ("must be in [0, 12288]"). Throws InputError for a missing or unreadable file, a missing
+// column, a bad value, or no values at all.
 std::vector<double> read_numbers(const std::string& path, const std::string& column = "",
-                                 double minimum = -std::numeric_limits<double>::infinity());
+                                 double minimum = -std::numeric_limits<double>::infinity(),
+                                 double maximum = std::numeric_limits<double>::infinity());
 
 }  // namespace erm::cli

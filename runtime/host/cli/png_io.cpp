@@ -1,11 +1,14 @@
 #include "runtime/host/cli/png_io.hpp"
 
 #include <png.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <cstdlib>
 #include <stdexcept>
+#include <vector>
 
 #include "runtime/host/cli/atomic_output.hpp"
 #include "runtime/host/cli/input_file.hpp"
@@ -66,11 +69,74 @@ void write_png(const std::string& path, const RgbImage& image) {
   out.commit();
 }
 
+namespace {
+
+std::uint32_t be32(const std::string& b, std::size_t at) {
+  return (std::uint32_t{static_cast<std::uint8_t>(b[at])} << 24) | (std::uint32_t{static_cast<std::uint8_t>(b[at + 1])} << 16) |
+         (std::uint32_t{static_cast<std::uint8_t>(b[at + 2])} << 8) | std::uint32_t{static_cast<std::uint8_t>(b[at + 3])};
+}
+
+// The filtered image data IHDR's geometry needs: a filter byte and the packed pixels per row,
+// over the seven Adam7 passes when interlaced.
+std::uint64_t image_data_bytes(std::uint32_t width, std::uint32_t height, int bit_depth, int colour_type, bool interlaced) {
+  const int channels = colour_type == 2 ? 3 : colour_type == 4 ? 2
+                                          : colour_type == 6   ? 4
+                                                               : 1;
+  const std::uint64_t bits = static_cast<std::uint64_t>(channels) * static_cast<std::uint64_t>(bit_depth);
+  const auto rows = [&](std::uint64_t w, std::uint64_t h) { return w == 0 || h == 0 ? 0 : h * (1 + (w * bits + 7) / 8); };
+  if (!interlaced) return rows(width, height);
+  static constexpr int kPass[7][4] = {{0, 0, 8, 8}, {4, 0, 8, 8}, {0, 4, 4, 8}, {2, 0, 4, 4}, {0, 2, 2, 4}, {1, 0, 2, 2}, {0, 1, 1, 2}};
+  std::uint64_t total = 0;
+  for (const auto& p : kPass) {  // x0, y0, dx, dy
+    const std::uint64_t w = width > static_cast<std::uint32_t>(p[0]) ? (width - static_cast<std::uint32_t>(p[0]) + static_cast<std::uint32_t>(p[2]) - 1) / static_cast<std::uint32_t>(p[2]) : 0;
+    const std::uint64_t h = height > static_cast<std::uint32_t>(p[1]) ? (height - static_cast<std::uint32_t>(p[1]) + static_cast<std::uint32_t>(p[3]) - 1) / static_cast<std::uint32_t>(p[3]) : 0;
+    total += rows(w, h);
+  }
+  return total;
+}
+
+// libpng inflates an IDAT stream to its end even when the image has long been complete: 64 MB
+// of compressed zeros cost minutes of CPU. Here the stream is inflated first, into a buffer one
+// byte larger than the image needs, and refused as soon as it gives more. "" when it does not.
+std::string idat_problem(const std::string& bytes) {
+  constexpr std::size_t kSignature = 8;
+  if (bytes.size() < kSignature + 25 || bytes.compare(12, 4, "IHDR") != 0) return {};  // libpng says what is wrong
+  const std::uint64_t expected = image_data_bytes(be32(bytes, 16), be32(bytes, 20), static_cast<std::uint8_t>(bytes[24]),
+                                                  static_cast<std::uint8_t>(bytes[25]), bytes[28] != 0);
+  if (expected == 0 || expected > std::uint64_t{kMaxPngPixels} * 8 + (1u << 20)) return {};  // the size check refuses it
+  z_stream z{};
+  if (inflateInit(&z) != Z_OK) return "zlib: " + std::string(z.msg ? z.msg : "cannot start");
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(expected) + 1);
+  z.next_out = out.data();
+  z.avail_out = static_cast<uInt>(out.size());
+  std::string problem;
+  int status = Z_OK;
+  for (std::size_t at = kSignature; at + 12 <= bytes.size() && status == Z_OK && problem.empty();) {
+    const std::uint32_t length = be32(bytes, at);
+    if (length > bytes.size() - at - 12) break;  // a truncated chunk: libpng's to report
+    if (bytes.compare(at + 4, 4, "IDAT") == 0) {
+      z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data() + at + 8));
+      z.avail_in = length;
+      while (z.avail_in > 0 && status == Z_OK) {
+        status = inflate(&z, Z_NO_FLUSH);
+        if (z.avail_out == 0) problem = "IDAT: more image data than " + std::to_string(be32(bytes, 16)) + "x" +
+                                        std::to_string(be32(bytes, 20)) + " pixels need (" + std::to_string(expected) + " bytes)";
+        if (!problem.empty() || status == Z_BUF_ERROR) break;
+      }
+    }
+    at += 12 + length;
+  }
+  inflateEnd(&z);
+  return problem;
+}
+
+}  // namespace
+
 RgbImage read_png(const std::string& path, const std::function<std::string(int, int)>& check_size) {
-  check_input_file(path, kMaxPngFileBytes, "a PNG file");
+  const std::string bytes = read_file_text(path, kMaxPngFileBytes, "a PNG file");
   png_image png{};
   png.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_file(&png, path.c_str())) {
+  if (!png_image_begin_read_from_memory(&png, bytes.data(), bytes.size())) {
     const std::string message = png.message;
     png_image_free(&png);
     throw InputError(path + ": " + message);
@@ -88,6 +154,7 @@ RgbImage read_png(const std::string& path, const std::function<std::string(int, 
   if (pixels > kMaxPngPixels)
     refuse(std::to_string(png.width) + "x" + std::to_string(png.height) + " pixels, over the limit of " +
            std::to_string(kMaxPngPixels));
+  if (const std::string problem = idat_problem(bytes); !problem.empty()) refuse(problem);  // before libpng inflates it all
   RgbImage image(static_cast<int>(png.width), static_cast<int>(png.height));
   const png_color black{0, 0, 0};
   if (!png_image_finish_read(&png, &black, image.pixels.data(), 0, nullptr)) {

@@ -8,6 +8,7 @@
 
 #include "algorithms/calibration/mle_fit.hpp"
 #include "algorithms/calibration/threshold.hpp"
+#include "algorithms/detection/reconstruction_error.hpp"
 #include "runtime/host/cli/args.hpp"
 #include "runtime/host/cli/json_writer.hpp"
 #include "runtime/host/cli/message_text.hpp"
@@ -82,7 +83,8 @@ int calibrate_command(int argc, const char* const* argv) {
   std::vector<double> errors;
   const std::string source = args.given("errors") ? args.get("errors") : "";
   // e_t is a sum of squares: a negative value is a broken log, refused by line.
-  if (!source.empty()) errors = cli::read_numbers(source, args.given("column") ? args.get("column") : "", 0.0);
+  if (!source.empty()) errors = cli::read_numbers(source, args.given("column") ? args.get("column") : "", 0.0,
+                                                  detection::kMaxReconstructionError);  // e_t's domain
 
   calibration::Fit fit;
   if (args.given("params")) {

@@ -39,14 +39,16 @@ int detect_command(int argc, const char* const* argv) {
   if (detector.configure(config) != base::Status::ok) throw cli::UsageError("invalid detector configuration");
 
   const std::string path = args.get("errors");
-  const auto errors = cli::read_numbers(path, args.given("column") ? args.get("column") : "", 0.0);  // e_t >= 0
+  const auto errors = cli::read_numbers(path, args.given("column") ? args.get("column") : "", 0.0,
+                                        detection::kMaxReconstructionError);  // e_t's domain
   std::vector<std::optional<double>> margins;
   std::vector<std::size_t> fire_ticks;  // 1-based, as lines of a log are counted
   for (std::size_t t = 0; t < errors.size(); ++t) {
     const auto result = detector.step(errors[t]);
     if (!result.ok()) {
-      throw std::runtime_error(path + ": value " + std::to_string(t + 1) + " (" + std::to_string(errors[t]) +
-                               ") refused: " + base::to_string(result.status()));
+      // Cannot happen (read_numbers kept e_t's domain); said in words, the value as a number.
+      throw std::runtime_error(path + ": value " + std::to_string(t + 1) + " (" + base::format_number(errors[t]) +
+                               ") refused by the detector: e_t must be finite, in [0, 12288]");
     }
     const auto& d = result.value();
     margins.push_back(d.ready ? std::optional<double>(d.margin) : std::nullopt);

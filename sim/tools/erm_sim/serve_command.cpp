@@ -10,6 +10,7 @@
 // the newest command is applied while at most 150 ms old, else the vehicle brakes.
 
 #include <poll.h>
+#include <charconv>
 
 #include <chrono>
 #include <csignal>
@@ -88,11 +89,22 @@ void run_lockstep(Vehicle& vehicle, drivers::SimulatedClock& clock, int socket, 
 }
 
 // --policy-silence EVERY:FOR, FOR <= EVERY (ticks; 0:0: never silent).
+// from_chars: digits only (no sign, no spaces) and an overflow is an error, not a clamped count.
 std::pair<std::uint64_t, std::uint64_t> parse_policy_silence(const std::string& text) {
-  unsigned long long every = 0, period_for = 0;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%llu:%llu%c", &every, &period_for, &tail) != 2 || text[0] == '-' || period_for > every)
-    throw cli::UsageError("--policy-silence: expected EVERY:FOR with FOR <= EVERY (ticks), got " + cli::quote(text));
+  const auto refuse = [&] {
+    return cli::UsageError("--policy-silence: expected EVERY:FOR with FOR <= EVERY (ticks), got " + cli::quote(text));
+  };
+  const auto colon = text.find(':');
+  if (colon == std::string::npos) throw refuse();
+  const auto count = [&](const char* first, const char* last) {
+    std::uint64_t n = 0;
+    const auto [end, ec] = std::from_chars(first, last, n);
+    if (first == last || ec != std::errc() || end != last) throw refuse();
+    return n;
+  };
+  const std::uint64_t every = count(text.data(), text.data() + colon);
+  const std::uint64_t period_for = count(text.data() + colon + 1, text.data() + text.size());
+  if (period_for > every) throw refuse();
   return {every, period_for};
 }
 
