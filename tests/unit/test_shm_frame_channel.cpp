@@ -635,16 +635,24 @@ TEST_CASE("shm channel: a SIGBUS outside a guarded read still kills, as without 
   ShmName channel("unguarded");
   auto writer = make_writer(channel.name);
   auto reader = make_reader(channel.name);  // installs the guard's handler
+  constexpr int kSurvived = 3;
   const pid_t child = ::fork();
   REQUIRE(child >= 0);
   if (child == 0) {
     ::raise(SIGBUS);
-    ::_exit(0);
+    ::_exit(kSurvived);
   }
   int status = 0;
   REQUIRE(::waitpid(child, &status, 0) == child);
+  CAPTURE(WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+  REQUIRE_FALSE((WIFEXITED(status) && WEXITSTATUS(status) == kSurvived));
+#if defined(__SANITIZE_ADDRESS__)
+  // The disposition before the guard was AddressSanitizer's handler: it reports and exits non-zero.
+  REQUIRE(WIFEXITED(status));
+#else
   REQUIRE(WIFSIGNALED(status));
   REQUIRE(WTERMSIG(status) == SIGBUS);
+#endif
 }
 
 TEST_CASE("shm channel: a FIFO at the name is refused at once by both ends", "[drivers][camera][shm][fork]") {
