@@ -141,6 +141,9 @@ bool parse_held_action(std::string_view name, hal::Action& out) noexcept {
   if (!name.starts_with(kHold)) return false;
   // strtod wants a terminated string; two numbers in [0, 1] need far fewer characters.
   const std::string_view values = name.substr(kHold.size());
+  // Digits, signs, points and exponents only: strtod would skip whitespace ("hold:\n0:0"), and a
+  // name with a newline in it breaks every line it is printed in.
+  if (values.find_first_not_of("0123456789+-.eE:") != std::string_view::npos) return false;
   std::array<char, 64> text{};
   if (values.size() >= text.size()) return false;
   std::copy(values.begin(), values.end(), text.begin());

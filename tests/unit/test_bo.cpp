@@ -798,7 +798,8 @@ TEST_CASE("responders by name: brake and hold:A1:A2 hold their action; malformed
   CHECK(held.a1 == 0.25);
   CHECK(held.a2 == 1.0);
   for (const char* bad : {"hold:", "hold:0.5", "hold:0.5:", "hold:0.5:1.5", "hold:-0.1:0.5", "hold:0.5:0.5x",
-                          "hold:nan:0.5", "hold:0.5,0.5", "halt", "hold:1e-400:0.5", "hold:0.5:1e-400"})  // underflow: ERANGE, not 0
+                          "hold:nan:0.5", "hold:0.5,0.5", "halt", "hold:1e-400:0.5", "hold:0.5:1e-400",  // underflow: ERANGE, not 0
+                          "hold:\n0:0", "hold: 0.5:0.5", "hold:0.5:\t1"})                                // whitespace (found by fuzz_ecu_config)
     CHECK_FALSE(erm::bo::make_responder(bad, 1));
 }
 
