@@ -96,8 +96,8 @@ std::uint64_t image_data_bytes(std::uint32_t width, std::uint32_t height, int bi
 }
 
 // libpng inflates an IDAT stream to its end even when the image has long been complete: 64 MB
-// of compressed zeros cost minutes of CPU. Here the stream is inflated first, into a buffer one
-// byte larger than the image needs, and refused as soon as it gives more. "" when it does not.
+// of compressed zeros cost minutes of CPU. Here the stream is inflated first, its output counted,
+// and refused as soon as it gives more than the image needs. "" when it does not.
 std::string idat_problem(const std::string& bytes) {
   constexpr std::size_t kSignature = 8;
   if (bytes.size() < kSignature + 25 || bytes.compare(12, 4, "IHDR") != 0) return {};  // libpng says what is wrong
@@ -106,9 +106,8 @@ std::string idat_problem(const std::string& bytes) {
   if (expected == 0 || expected > std::uint64_t{kMaxPngPixels} * 8 + (1u << 20)) return {};  // the size check refuses it
   z_stream z{};
   if (inflateInit(&z) != Z_OK) return "zlib: " + std::string(z.msg ? z.msg : "cannot start");
-  std::vector<std::uint8_t> out(static_cast<std::size_t>(expected) + 1);
-  z.next_out = out.data();
-  z.avail_out = static_cast<uInt>(out.size());
+  // Inflated into a small scratch buffer, counted, thrown away: no allocation of the image's size.
+  std::array<std::uint8_t, 1 << 16> scratch{};
   std::string problem;
   int status = Z_OK;
   for (std::size_t at = kSignature; at + 12 <= bytes.size() && status == Z_OK && problem.empty();) {
@@ -117,11 +116,13 @@ std::string idat_problem(const std::string& bytes) {
     if (bytes.compare(at + 4, 4, "IDAT") == 0) {
       z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data() + at + 8));
       z.avail_in = length;
-      while (z.avail_in > 0 && status == Z_OK) {
+      while (z.avail_in > 0 && status == Z_OK && problem.empty()) {
+        z.next_out = scratch.data();
+        z.avail_out = static_cast<uInt>(scratch.size());
         status = inflate(&z, Z_NO_FLUSH);
-        if (z.avail_out == 0) problem = "IDAT: more image data than " + std::to_string(be32(bytes, 16)) + "x" +
-                                        std::to_string(be32(bytes, 20)) + " pixels need (" + std::to_string(expected) + " bytes)";
-        if (!problem.empty() || status == Z_BUF_ERROR) break;
+        if (z.total_out > expected)
+          problem = "IDAT: more image data than " + std::to_string(be32(bytes, 16)) + "x" + std::to_string(be32(bytes, 20)) +
+                    " pixels need (" + std::to_string(expected) + " bytes)";
       }
     }
     at += 12 + length;
