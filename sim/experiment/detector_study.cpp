@@ -260,7 +260,8 @@ std::vector<CandidateResult> run_study(const std::vector<DetectorCandidate>& can
     if (c.name == "paper" && !config.paper_ule.empty())
       result.paper_points.push_back(measure(c, config.paper_ule, drives, b, config.arming));
     // The calibration drives themselves at the product rate: how well the Gumbel tail holds there.
-    StudyDrives self{drives.calibration, {}, {}, {}};
+    StudyDrives self;
+    self.evaluation = drives.calibration;
     result.calibration_check =
         measure(c, calibrate(c, drives.calibration, b, config.product_rate_per_hour, config.arming), self, b, config.arming).false_alarms;
     results.push_back(result);

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "runtime/host/cli/number_file.hpp"
 #include "runtime/host/model_io/observation_loader.hpp"
@@ -180,4 +181,43 @@ TEST_CASE("the product default is one candidate of the study, and the firmware's
   REQUIRE(erm::executive::matches_preset(c, erm::executive::DetectorPreset::paper));
   // A baseline candidate cannot run in closed loop.
   REQUIRE_THROWS(erm::sim::closed_loop_setup(*erm::sim::find_candidate("baseline")));
+}
+
+TEST_CASE("the study: every rate's thresholds fall as the rate rises; the calibration check counts its own drives") {
+  // Nominal drives at location A: e_t around 20 with noise; obstacle drives: a rise to 80.
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(20.0, 2.0);
+  auto nominal = [&](int n) {
+    std::vector<erm::sim::DriveSeries> drives;
+    for (int d = 0; d < n; ++d) {
+      std::vector<double> e(200);
+      for (double& x : e) x = std::max(0.0, noise(rng));
+      drives.push_back(synthetic_drive('A', e));
+    }
+    return drives;
+  };
+  erm::sim::StudyDrives drives;
+  drives.calibration = nominal(60);
+  drives.evaluation = nominal(60);
+  for (int d = 0; d < 5; ++d) {
+    std::vector<double> e(180);
+    for (std::size_t k = 0; k < e.size(); ++k) e[k] = 20.0 + (k > 100 ? 0.8 * static_cast<double>(k - 100) : 0.0);
+    drives.selection.push_back(synthetic_drive('A', e));
+  }
+  drives.test1 = drives.selection;
+  erm::sim::StudyConfig config;
+  config.rates_per_hour = {0.5, 5.0, 50.0};
+  config.product_rate_per_hour = 0.5;
+  const std::vector<erm::sim::DetectorCandidate> candidates{*erm::sim::find_candidate("persist3of3")};
+  const auto results = erm::sim::run_study(candidates, drives, config);
+  REQUIRE(results.size() == 1);
+  const auto& roc = results[0].roc;
+  REQUIRE(roc.size() == 3);
+  CHECK(roc[0].ule.at('A') > roc[1].ule.at('A'));
+  CHECK(roc[1].ule.at('A') > roc[2].ule.at('A'));
+  CHECK(roc[0].false_alarms.events <= roc[2].false_alarms.events);
+  double hours = 0.0;
+  for (const auto& d : drives.calibration) hours += d.hours();
+  CHECK(results[0].calibration_check.hours == Approx(hours));
+  CHECK(roc[0].selection.drives == 5);
 }

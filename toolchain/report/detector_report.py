@@ -143,9 +143,17 @@ def main(argv):
         print()
     print("## The ROC's points")
     print()
+    over = [(c["name"], point(c, rate_h)["false_alarms"]) for c in study["candidates"]
+            if point(c, rate_h)["false_alarms"]["per_hour_lo"] > rate_h]
     print("Per candidate and calibration rate: the measured false alarms per hour and the selection drives first "
-          "triggered at 4–20 m (the figure above). A Gumbel tail fitted to a few hundred drive maxima per location is "
-          "conservative here: the measured rates stay at or below the targets.")
+          "triggered at 4–20 m (the figure above). How well the Gumbel fit of a few hundred drive maxima per location "
+          f"predicts the rate: at {rate_h:g} an hour, {len(study['candidates']) - len(over)} of {len(study['candidates'])} "
+          "candidates measure at or below the target within their interval"
+          + ("; above it: " + ", ".join(f"{n} ({f['per_hour']:.1f} an hour, and {by_name[n]['calibration_check']['per_hour']:.1f} "
+                                          f"on the calibration drives themselves)" for n, f in over)
+             + ": for them the Gumbel tail does not carry over to other drives, and a rate calibrated so is not one to "
+               "rely on" if over else "")
+          + ".")
     print()
     rates = [p["target_per_hour"] for p in study["candidates"][0]["roc"]]
     print("| candidate | " + " | ".join(f"{r:g}/h" for r in rates) + " |")
