@@ -200,6 +200,12 @@ err=$("$serve" serve 2>&1 >/dev/null); status=$?
 check "serve without --can: exit 2, one line" bash -c "[ $status -eq 2 ] && [ $(wc -l <<<"$err") -eq 1 ]"
 err=$("$serve" serve --can vcan0 --camera /dev/shm/x 2>&1 >/dev/null); status=$?
 check "serve --camera without shm: exit 2, names the value" bash -c "[ $status -eq 2 ] && grep -qF /dev/shm/x <<<'$err'"
+for camera in shm:a/b shm:; do
+  err=$(timeout 5 "$serve" serve --can ermnone0 --camera "$camera" 2>&1 >/dev/null); status=$?
+  check "serve --camera $camera: refused before the CAN port (exit 2)" test "$status" -eq 2
+done
+err=$(timeout 5 "$serve" serve --can ermnone0 --log /nonexistent-dir/x.log 2>&1 >/dev/null); status=$?
+check "serve --log in no directory: refused before the CAN port (exit 2)" test "$status" -eq 2
 err=$("$serve" serve --can vcan0 --speed 25 2>&1 >/dev/null); status=$?
 check "serve --speed 25: exit 2" test "$status" -eq 2
 for bad in 5:7 5 -1:0 5:x "" 99999999999999999999999:1 1:99999999999999999999999 +5:1 5:+1 5:1:1; do

@@ -145,7 +145,11 @@ int serve_command(int argc, const char* const* argv) {
   if (!args.parse(argc, argv, 2)) return 0;
   if (!args.given("can")) throw cli::UsageError("--can: required (the CAN interface, e.g. vcan0)");
   const std::string camera_name = args.get("camera");
-  if (camera_name.rfind("shm:", 0) != 0) throw cli::UsageError("--camera: expected shm:NAME, got " + cli::quote(camera_name));
+  if (camera_name.rfind("shm:", 0) != 0 || drivers::shm_channel_name(camera_name.substr(4)).empty())
+    throw cli::UsageError("--camera: expected shm:NAME (a POSIX shared-memory name: 1 to 255 characters, no '/'), got " +
+                          cli::quote(camera_name));
+  if (args.given("log"))
+    if (const std::string problem = drivers::CandumpLog::check_path(args.get("log")); !problem.empty()) throw cli::UsageError(problem);
   const auto test = sim::test_at_speed_kmh(args.get_double("speed"));
   if (!test) throw cli::UsageError("--speed: must be 20 (Test 1) or 30 (Test 2), got " + cli::quote(args.get("speed")));
   const bool realtime = args.given("realtime");
