@@ -151,8 +151,10 @@ def main(argv):
           "candidates measure at or below the target within their interval"
           + ("; above it: " + ", ".join(f"{n} ({f['per_hour']:.1f} an hour, and {by_name[n]['calibration_check']['per_hour']:.1f} "
                                           f"on the calibration drives themselves)" for n, f in over)
-             + ": for them the Gumbel tail does not carry over to other drives, and a rate calibrated so is not one to "
-               "rely on" if over else "")
+             + (": for them the Gumbel fit misses the rate even on the drives it was fitted to (its tail is too light "
+                "for their maxima)" if all(by_name[n]["calibration_check"]["per_hour"] > rate_h for n, _ in over)
+                else ": for them the Gumbel tail does not carry over to other drives")
+             + ", and a rate calibrated so is not one to rely on" if over else "")
           + ".")
     print()
     rates = [p["target_per_hour"] for p in study["candidates"][0]["roc"]]
