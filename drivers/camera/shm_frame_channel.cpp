@@ -39,32 +39,50 @@ std::string invalid_name(std::string_view name) {
 }
 
 // What is wrong with the channel whose header is `h`, in an object of `bytes` bytes (at least a
-// header), or nullopt.
-std::optional<std::string> layout_problem(const ShmHeader& h, std::size_t bytes) {
+// header): the first check it fails. Allocates nothing (the reader follows its name on the tick
+// path); layout_problem() says it in words.
+enum class LayoutFault { none,
+                         magic,
+                         version,
+                         geometry,
+                         slot_bytes,
+                         slot_count,
+                         size };
+
+LayoutFault layout_fault(const ShmHeader& h, std::size_t bytes) noexcept {
   // Acquire: pairs with the writer's release store of the magic after the other fields.
-  const std::uint32_t magic = h.magic.load(std::memory_order_acquire);
-  if (magic != kShmMagic) {
-    char text[80];
-    std::snprintf(text, sizeof text, "not a frame channel (magic 0x%08X, expected 0x%08X)", magic, kShmMagic);
-    return text;
-  }
-  if (h.version != kShmLayoutVersion) {
-    return "layout version " + std::to_string(h.version) + ", expected " + std::to_string(kShmLayoutVersion);
-  }
-  if (h.width != hal::kImageWidth || h.height != hal::kImageHeight || h.channels != hal::kImageChannels) {
-    return "frames of " + std::to_string(h.width) + "x" + std::to_string(h.height) + "x" + std::to_string(h.channels) +
-           ", expected " + std::to_string(hal::kImageWidth) + "x" + std::to_string(hal::kImageHeight) + "x" +
-           std::to_string(hal::kImageChannels);
-  }
-  if (h.slot_bytes != sizeof(ShmSlot)) {
-    return "slots of " + std::to_string(h.slot_bytes) + " bytes, expected " + std::to_string(sizeof(ShmSlot));
-  }
-  if (h.slot_count < 2 || h.slot_count > kShmMaxSlotCount) {
-    return std::to_string(h.slot_count) + " slots, expected 2 to " + std::to_string(kShmMaxSlotCount);
-  }
-  if (bytes != shm_channel_bytes(h.slot_count)) {
-    return std::to_string(bytes) + " bytes, expected " + std::to_string(shm_channel_bytes(h.slot_count)) + " for " +
-           std::to_string(h.slot_count) + " slots";
+  if (h.magic.load(std::memory_order_acquire) != kShmMagic) return LayoutFault::magic;
+  if (h.version != kShmLayoutVersion) return LayoutFault::version;
+  if (h.width != hal::kImageWidth || h.height != hal::kImageHeight || h.channels != hal::kImageChannels) return LayoutFault::geometry;
+  if (h.slot_bytes != sizeof(ShmSlot)) return LayoutFault::slot_bytes;
+  if (h.slot_count < 2 || h.slot_count > kShmMaxSlotCount) return LayoutFault::slot_count;
+  if (bytes != shm_channel_bytes(h.slot_count)) return LayoutFault::size;
+  return LayoutFault::none;
+}
+
+std::optional<std::string> layout_problem(const ShmHeader& h, std::size_t bytes) {
+  switch (layout_fault(h, bytes)) {
+    case LayoutFault::none:
+      return std::nullopt;
+    case LayoutFault::magic: {
+      char text[80];
+      std::snprintf(text, sizeof text, "not a frame channel (magic 0x%08X, expected 0x%08X)", h.magic.load(std::memory_order_relaxed),
+                    kShmMagic);
+      return text;
+    }
+    case LayoutFault::version:
+      return "layout version " + std::to_string(h.version) + ", expected " + std::to_string(kShmLayoutVersion);
+    case LayoutFault::geometry:
+      return "frames of " + std::to_string(h.width) + "x" + std::to_string(h.height) + "x" + std::to_string(h.channels) +
+             ", expected " + std::to_string(hal::kImageWidth) + "x" + std::to_string(hal::kImageHeight) + "x" +
+             std::to_string(hal::kImageChannels);
+    case LayoutFault::slot_bytes:
+      return "slots of " + std::to_string(h.slot_bytes) + " bytes, expected " + std::to_string(sizeof(ShmSlot));
+    case LayoutFault::slot_count:
+      return std::to_string(h.slot_count) + " slots, expected 2 to " + std::to_string(kShmMaxSlotCount);
+    case LayoutFault::size:
+      return std::to_string(bytes) + " bytes, expected " + std::to_string(shm_channel_bytes(h.slot_count)) + " for " +
+             std::to_string(h.slot_count) + " slots";
   }
   return std::nullopt;
 }
@@ -72,14 +90,31 @@ std::optional<std::string> layout_problem(const ShmHeader& h, std::size_t bytes)
 // The object behind `fd` must be a regular shared-memory object of this user that no one else may
 // write: /dev/shm is world-writable, so anyone could plant a FIFO there (which would block an
 // open) or an object of their own (and write the frames the firmware sees).
+enum class OwnershipFault { none,
+                            not_regular,
+                            foreign_owner,
+                            writable };
+
+OwnershipFault ownership_fault(const struct stat& st) noexcept {
+  if (!S_ISREG(st.st_mode)) return OwnershipFault::not_regular;
+  if (st.st_uid != ::geteuid()) return OwnershipFault::foreign_owner;
+  if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0) return OwnershipFault::writable;
+  return OwnershipFault::none;
+}
+
 std::optional<std::string> ownership_problem(const struct stat& st) {
-  if (!S_ISREG(st.st_mode)) return std::string("not a shared-memory object (a FIFO, a device or a directory)");
-  if (st.st_uid != ::geteuid())
-    return "owned by uid " + std::to_string(st.st_uid) + ", not by this process's user (uid " + std::to_string(::geteuid()) + ")";
-  if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0) {
-    char text[80];
-    std::snprintf(text, sizeof text, "mode 0%03o: writable by its group or by anyone", static_cast<unsigned>(st.st_mode & 0777));
-    return text;
+  switch (ownership_fault(st)) {
+    case OwnershipFault::none:
+      return std::nullopt;
+    case OwnershipFault::not_regular:
+      return std::string("not a shared-memory object (a FIFO, a device or a directory)");
+    case OwnershipFault::foreign_owner:
+      return "owned by uid " + std::to_string(st.st_uid) + ", not by this process's user (uid " + std::to_string(::geteuid()) + ")";
+    case OwnershipFault::writable: {
+      char text[80];
+      std::snprintf(text, sizeof text, "mode 0%03o: writable by its group or by anyone", static_cast<unsigned>(st.st_mode & 0777));
+      return text;
+    }
   }
   return std::nullopt;
 }
@@ -287,23 +322,67 @@ Reader ShmFrameReader::open(std::string_view name, bool* not_yet) {
     ::munmap(const_cast<void*>(mapping), bytes);
     return Reader::failure(problem(channel, *wrong));
   }
-  return std::unique_ptr<ShmFrameReader>(new ShmFrameReader(channel, mapping, bytes));
+  return std::unique_ptr<ShmFrameReader>(new ShmFrameReader(channel, mapping, bytes, st));
 }
 
-ShmFrameReader::ShmFrameReader(std::string name, const void* mapping, std::size_t bytes) noexcept
-    : name_(std::move(name)),
-      header_(static_cast<const ShmHeader*>(mapping)),
-      slots_(reinterpret_cast<const ShmSlot*>(static_cast<const std::uint8_t*>(mapping) + sizeof(ShmHeader))),
-      mapping_bytes_(bytes),
-      slot_count_(header_->slot_count) {}
+ShmFrameReader::ShmFrameReader(std::string name, const void* mapping, std::size_t bytes, const struct stat& object) noexcept
+    : name_(std::move(name)) {
+  attach(mapping, bytes, object);
+}
+
+void ShmFrameReader::attach(const void* mapping, std::size_t bytes, const struct stat& object) noexcept {
+  header_ = static_cast<const ShmHeader*>(mapping);
+  slots_ = reinterpret_cast<const ShmSlot*>(static_cast<const std::uint8_t*>(mapping) + sizeof(ShmHeader));
+  mapping_bytes_ = bytes;
+  slot_count_ = header_->slot_count;
+  device_ = object.st_dev;
+  inode_ = object.st_ino;
+  last_publication_ = 0;  // a new object numbers its frames from 1
+  broken_ = false;
+}
 
 ShmFrameReader::~ShmFrameReader() { ::munmap(const_cast<ShmHeader*>(header_), mapping_bytes_); }
 
 base::Status ShmFrameReader::try_read_latest(hal::Image& out) noexcept {
-  if (broken_) return base::Status::io_error;
+  const base::Status status = broken_ ? base::Status::io_error : guarded_read(out);
+  if (status == base::Status::ok) {
+    idle_reads_ = 0;
+  } else if (++idle_reads_ >= kFollowAfterIdleReads) {
+    idle_reads_ = 0;
+    (void)follow_name();  // from the next call on, the new object's frames (if it found one)
+  }
+  return status;
+}
+
+bool ShmFrameReader::follow_name() noexcept {
+  const int fd = ::shm_open(name_.c_str(), O_RDONLY | O_NONBLOCK, 0);
+  if (fd < 0) return false;  // no channel under the name (yet): the writer ended, none took over
+  struct stat st {};
+  const void* mapping = nullptr;
+  std::size_t bytes = 0;
+  // Another object than ours (the writer stalled or died: the same one), this user's alone, at
+  // least a header; then the same checks as open().
+  if (::fstat(fd, &st) == 0 && (st.st_dev != device_ || st.st_ino != inode_) && ownership_fault(st) == OwnershipFault::none &&
+      static_cast<std::size_t>(st.st_size) >= sizeof(ShmHeader)) {
+    bytes = static_cast<std::size_t>(st.st_size);
+    mapping = map(fd, bytes, PROT_READ);
+  }
+  ::close(fd);
+  if (mapping == nullptr) return false;
+  if (layout_fault(*static_cast<const ShmHeader*>(mapping), bytes) != LayoutFault::none) {
+    ::munmap(const_cast<void*>(mapping), bytes);  // not set up yet, or not a channel: next time
+    return false;
+  }
+  ::munmap(const_cast<ShmHeader*>(header_), mapping_bytes_);
+  attach(mapping, bytes, st);
+  ++reattachments_;
+  return true;
+}
+
+base::Status ShmFrameReader::guarded_read(hal::Image& out) noexcept {
   // A writer that shrinks the object under the mapping makes the loads fault (SIGBUS): the guard
-  // brings the fault back here, and the channel is broken for good -- a camera fault every tick,
-  // so the frame ages into the failsafe.
+  // brings the fault back here, and the channel is broken -- a camera fault every tick, so the
+  // frame ages into the failsafe -- until its name names a new channel (follow_name()).
   sigjmp_buf env;
   if (sigsetjmp(env, 0) != 0) {
     broken_ = true;

@@ -34,10 +34,14 @@
 #include <string>
 #include <string_view>
 
+#include <sys/types.h>  // dev_t, ino_t
+
 #include "hal/base/expected.hpp"
 #include "hal/base/status.hpp"
 #include "hal/ports/camera_source.hpp"
 #include "hal/types/image.hpp"
+
+struct stat;
 
 namespace erm::drivers {
 
@@ -158,6 +162,11 @@ class ShmFrameReader final : public hal::CameraSource {
  public:
   // Copies of a slot that came out torn, per call, before the call gives up.
   static constexpr int kReadAttempts = 3;
+  // Calls without a frame (empty or io_error) after which the reader looks whether its name now
+  // names another channel -- the writer ended and a new one set the name up (a camera process
+  // restarted) -- and maps that one instead: 1 s at 20 Hz, so a stalled writer costs a shm_open
+  // and an fstat a second, never a blocking call or an allocation.
+  static constexpr std::uint32_t kFollowAfterIdleReads = 20;
 
   // Opens the existing channel `name` read-only, maps it and checks its header (magic, layout
   // version, frame geometry, slot size and count, object size). Errors, one line naming the
@@ -176,7 +185,8 @@ class ShmFrameReader final : public hal::CameraSource {
   // died); io_error, `out` untouched, when no whole frame could be copied: kReadAttempts torn
   // copies in a row (torn_reads()) or a consistent copy whose CRC is wrong (crc_errors()). Both
   // failures are transient for the port -- the next call tries again -- and the node counts them
-  // as camera faults. Never blocks, never allocates.
+  // as camera faults. After kFollowAfterIdleReads calls in a row without a frame it follows the
+  // name to a new channel (reattachments()). Never blocks, never allocates.
   base::Status try_read_latest(hal::Image& out) noexcept override;
 
   const std::string& name() const noexcept { return name_; }
@@ -184,21 +194,29 @@ class ShmFrameReader final : public hal::CameraSource {
   std::uint64_t torn_reads() const noexcept { return torn_reads_; }    // calls given up as torn
   std::uint64_t torn_copies() const noexcept { return torn_copies_; }  // copies retried or given up
   std::uint64_t crc_errors() const noexcept { return crc_errors_; }
-  std::uint64_t bus_errors() const noexcept { return bus_errors_; }  // the object shrank under the mapping
+  std::uint64_t bus_errors() const noexcept { return bus_errors_; }        // the object shrank under the mapping
+  std::uint64_t reattachments() const noexcept { return reattachments_; }  // new channels followed to
 
   // Tests only: called with half of a slot's pixels copied (a test waits there until the writer
   // has overwritten the slot, as if this reader had been preempted: a torn copy for certain).
   void set_mid_copy_hook_for_test(ShmTestHook hook) noexcept { mid_copy_hook_ = hook; }
 
  private:
-  ShmFrameReader(std::string name, const void* mapping, std::size_t bytes) noexcept;
-  base::Status read_newest(hal::Image& out) noexcept;  // try_read_latest's loads, under the guard
+  ShmFrameReader(std::string name, const void* mapping, std::size_t bytes, const struct stat& object) noexcept;
+  void attach(const void* mapping, std::size_t bytes, const struct stat& object) noexcept;
+  bool follow_name() noexcept;                          // true: another channel is mapped now
+  base::Status guarded_read(hal::Image& out) noexcept;  // read_newest() under the SIGBUS guard
+  base::Status read_newest(hal::Image& out) noexcept;
 
   std::string name_;
-  const ShmHeader* header_;
-  const ShmSlot* slots_;
-  std::size_t mapping_bytes_;
-  std::uint32_t slot_count_;
+  const ShmHeader* header_ = nullptr;
+  const ShmSlot* slots_ = nullptr;
+  std::size_t mapping_bytes_ = 0;
+  std::uint32_t slot_count_ = 0;
+  dev_t device_ = 0;  // the mapped object's identity: its name may come to name another
+  ino_t inode_ = 0;
+  std::uint32_t idle_reads_ = 0;  // calls in a row without a frame
+  std::uint64_t reattachments_ = 0;
   std::uint64_t last_publication_ = 0;  // of the frame last returned
   std::uint64_t torn_reads_ = 0;
   std::uint64_t torn_copies_ = 0;

@@ -200,7 +200,7 @@ double ms(hal::Duration d) { return hal::to_milliseconds(d); }
 
 void print_summary(const Options& options, std::uint64_t ticks, const ecu::Ecu& node, const executive::LoopStats* loop,
                    const ecu::LatencyHistogram& latency, const ecu::LockstepPorts* lockstep,
-                   const drivers::SocketCanPort& can, const drivers::CandumpLog* log) {
+                   const drivers::SocketCanPort& can, const drivers::ShmFrameReader& camera, const drivers::CandumpLog* log) {
   const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };  // for %llu
   const ecu::PortCounters& c = node.counters();
   const hal::CanErrorState bus = can.error_state();
@@ -221,8 +221,9 @@ void print_summary(const Options& options, std::uint64_t ticks, const ecu::Ecu& 
   }
   std::printf("{\"mode\": \"%s\", \"can\": \"%s\", \"camera\": \"%s\", \"ticks\": %llu,\n", options.lockstep ? "lockstep" : "realtime",
               options.can, options.camera, u(ticks));
-  std::printf(" \"frames_received\": %llu, \"camera_faults\": %llu, \"policy_accepted\": %llu, \"status_accepted\": %llu, \"trigger_accepted\": %llu,\n",
-              u(c.frames_received), u(c.camera_faults),
+  // camera_reattachments: new channels under the camera's name followed to (a camera restarted).
+  std::printf(" \"frames_received\": %llu, \"camera_faults\": %llu, \"camera_reattachments\": %llu, \"policy_accepted\": %llu, \"status_accepted\": %llu, \"trigger_accepted\": %llu,\n",
+              u(c.frames_received), u(c.camera_faults), u(camera.reattachments()),
               u(c.policy_accepted), u(c.status_accepted),
               u(c.trigger_accepted));
   std::printf(" \"rejected_format\": %llu, \"rejected_by_reason\": {", u(c.rejected_format));
@@ -395,7 +396,7 @@ int run(const Options& options) {
     g_loop = nullptr;
   }
   const std::string log_problem = log ? log->finish() : std::string();  // the log whole, or why not
-  print_summary(options, ticks, *node, loop ? &loop->stats() : nullptr, *latency, lockstep.get(), *can.value(), log.get());
+  print_summary(options, ticks, *node, loop ? &loop->stats() : nullptr, *latency, lockstep.get(), *can.value(), *camera.value(), log.get());
   return log_problem.empty() ? 0 : fail(log_problem);
 }
 

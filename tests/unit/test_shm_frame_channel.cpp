@@ -412,6 +412,73 @@ TEST_CASE("shm channel: publishing and reading allocate nothing after set-up", "
   REQUIRE(writer->published() == 1 + 2'000 + 1'000);
 }
 
+TEST_CASE("shm channel: a reader follows its name to a new writer's channel, allocating nothing", "[drivers][camera][shm][alloc]") {
+  constexpr std::uint32_t kFollow = ShmFrameReader::kFollowAfterIdleReads;
+  ShmName channel("follow");
+  auto frames = std::make_unique<Frames>();
+  auto first = make_writer(channel.name);
+  auto reader = make_reader(channel.name);
+  fill_frame(frames->published, 1);
+  first->publish(frames->published);
+  REQUIRE(reader->try_read_latest(frames->read) == Status::ok);
+  // The camera process ends cleanly (its name unlinked) and a new one sets the name up again:
+  // the reader still maps the old object, which never gets another frame.
+  first.reset();
+  REQUIRE_FALSE(name_exists(channel.name));
+  auto second = make_writer(channel.name);
+  REQUIRE(second->created());
+  fill_frame(frames->published, 2);
+  second->publish(frames->published);
+
+  {  // positive control: the counter sees an allocation made between the same calls
+    erm::test::AllocationScope control;
+    delete static_cast<int*>(opaque(new int(1)));
+    (void)reader->try_read_latest(frames->read);
+    REQUIRE(control.allocations() >= 1);
+  }
+  erm::test::AllocationScope scope;
+  std::uint32_t empty = 1;  // the control's call
+  while (empty < kFollow - 1 && reader->try_read_latest(frames->read) == Status::empty) ++empty;
+  const std::uint64_t before = reader->reattachments();  // kFollow - 1 calls without a frame: not yet
+  const Status at_follow = reader->try_read_latest(frames->read);
+  const Status after = reader->try_read_latest(frames->read);
+  const std::uint64_t allocations = scope.allocations();
+
+  REQUIRE(empty == kFollow - 1);
+  REQUIRE(before == 0);
+  REQUIRE(at_follow == Status::empty);  // the kFollow-th call without a frame maps the new channel
+  REQUIRE(reader->reattachments() == 1);
+  REQUIRE(after == Status::ok);
+  REQUIRE(is_frame(frames->read, 2));
+  REQUIRE(allocations == 0);
+}
+
+TEST_CASE("shm channel: a stalled writer's channel is kept; a new one anyone may write is not followed", "[drivers][camera][shm]") {
+  constexpr std::uint32_t kFollow = ShmFrameReader::kFollowAfterIdleReads;
+  ShmName channel("stalled");
+  auto frames = std::make_unique<Frames>();
+  auto writer = make_writer(channel.name);
+  auto reader = make_reader(channel.name);
+  fill_frame(frames->published, 1);
+  writer->publish(frames->published);
+  REQUIRE(reader->try_read_latest(frames->read) == Status::ok);
+  for (std::uint32_t i = 0; i < 3 * kFollow; ++i) REQUIRE(reader->try_read_latest(frames->read) == Status::empty);
+  REQUIRE(reader->reattachments() == 0);  // the name still names its object
+  fill_frame(frames->published, 2);
+  writer->publish(frames->published);
+  REQUIRE(reader->try_read_latest(frames->read) == Status::ok);
+  REQUIRE(is_frame(frames->read, 2));
+
+  writer.reset();
+  auto planted = make_writer(channel.name);
+  REQUIRE(::chmod(("/dev/shm" + channel.name).c_str(), 0666) == 0);
+  fill_frame(frames->published, 3);
+  planted->publish(frames->published);
+  for (std::uint32_t i = 0; i < 3 * kFollow; ++i) REQUIRE(reader->try_read_latest(frames->read) == Status::empty);
+  REQUIRE(reader->reattachments() == 0);
+  REQUIRE(is_frame(frames->read, 2));
+}
+
 namespace {
 
 // A preempted reader, forced: every 4th copy stops half-way until the writer has published
@@ -622,7 +689,17 @@ TEST_CASE("shm channel: an object shrunk under the reader is a read error for go
     fill_frame(frames->read, 7);
     const bool failed = reader->try_read_latest(frames->read) == Status::io_error &&
                         reader->try_read_latest(frames->read) == Status::io_error;
-    ::_exit(failed && reader->bus_errors() == 1 && is_frame(frames->read, 7) ? 0 : 1);
+    const bool counted = reader->bus_errors() == 1 && is_frame(frames->read, 7);
+    // Broken until the name names a new channel: then the reader follows it.
+    ::shm_unlink(channel.name.c_str());
+    auto next = ShmFrameWriter::create(channel.name);
+    if (!next.ok()) ::_exit(2);
+    fill_frame(frames->published, 9);
+    next.value()->publish(frames->published);
+    bool followed = false;
+    for (std::uint32_t i = 0; i <= ShmFrameReader::kFollowAfterIdleReads && !followed; ++i)
+      followed = reader->try_read_latest(frames->read) == Status::ok;
+    ::_exit(failed && counted && followed && is_frame(frames->read, 9) && reader->bus_errors() == 1 ? 0 : 1);
   }
   int status = 0;
   REQUIRE(::waitpid(child, &status, 0) == child);
