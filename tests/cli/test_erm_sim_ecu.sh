@@ -213,6 +213,14 @@ for bad in 5:7 5 -1:0 5:x "" 99999999999999999999999:1 1:99999999999999999999999
   check "serve --policy-silence '$bad': exit 2, one line naming it" \
     bash -c "[ $status -eq 2 ] && [ $(wc -l <<<"$err") -eq 1 ] && grep -qF -- '--policy-silence' <<<'$err'"
 done
+for bad in 5:7 5:x 99999999999999999999999:1; do
+  err=$("$serve" serve --can vcan0 --realtime --camera-freeze "$bad" 2>&1 >/dev/null); status=$?
+  check "serve --camera-freeze '$bad': exit 2, one line naming it" \
+    bash -c "[ $status -eq 2 ] && [ $(wc -l <<<"$err") -eq 1 ] && grep -qF -- '--camera-freeze' <<<'$err'"
+done
+err=$(timeout 5 "$serve" serve --can ermnone0 --camera-freeze 50:6 2>&1 >/dev/null); status=$?
+check "serve --camera-freeze in lockstep: refused before the CAN port (exit 2), naming --realtime" \
+  bash -c "[ $status -eq 2 ] && grep -qF -- '--realtime' <<<'$err'"
 err=$("$serve" serve --can ermnone0 --camera shm:erm-test-serve 2>&1 >/dev/null); status=$?
 check "serve on no such CAN interface: exit 1, one line naming it" \
   bash -c "[ $status -eq 1 ] && [ $(wc -l <<<"$err") -eq 1 ] && grep -qF \"socketcan 'ermnone0'\" <<<\"$err\""

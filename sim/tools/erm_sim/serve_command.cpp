@@ -49,18 +49,26 @@ extern "C" void on_serve_signal(int) {
   if (g_loop) g_loop->request_stop();
 }
 
+// A fault on the last `for_ticks` ticks of every `every` (0: never).
+struct Every {
+  std::uint64_t every = 0, for_ticks = 0;
+  bool covers(std::uint64_t tick) const noexcept { return every > 0 && tick % every >= every - for_ticks; }
+};
+
 // The vehicle, its camera channel and its clock: one tick in the two halves around erm's.
 struct Vehicle {
   sim::VehiclePlant& plant;
   drivers::ShmFrameWriter& camera;
   const hal::Clock& clock;
   std::uint64_t ticks = 0;
-  std::uint64_t silence_every = 0, silence_for = 0;  // --policy-silence, in ticks
+  Every silence{};  // --policy-silence: no PolicyCommand on these ticks
+  Every freeze{};   // --camera-freeze: no camera frame on these ticks (real time only)
 
   void publish() noexcept {
-    // Silent on the last silence_for ticks of every silence_every.
-    plant.set_policy_silent(silence_every > 0 && ticks % silence_every >= silence_every - silence_for);
-    camera.publish(plant.capture(clock.now()));  // the frame before the messages: the handshake's order
+    plant.set_policy_silent(silence.covers(ticks));
+    // The frame before the messages: the handshake's order. A frozen camera publishes nothing,
+    // so erm-ecu's newest frame ages as it would behind a stuck camera.
+    if (!freeze.covers(ticks)) camera.publish(plant.capture(clock.now()));
     plant.send_messages();
   }
   void advance() noexcept {
@@ -88,11 +96,11 @@ void run_lockstep(Vehicle& vehicle, drivers::SimulatedClock& clock, int socket, 
   }
 }
 
-// --policy-silence EVERY:FOR, FOR <= EVERY (ticks; 0:0: never silent).
+// --OPTION EVERY:FOR, FOR <= EVERY (ticks; 0:0: never).
 // from_chars: digits only (no sign, no spaces) and an overflow is an error, not a clamped count.
-std::pair<std::uint64_t, std::uint64_t> parse_policy_silence(const std::string& text) {
+Every parse_every(const std::string& option, const std::string& text) {
   const auto refuse = [&] {
-    return cli::UsageError("--policy-silence: expected EVERY:FOR with FOR <= EVERY (ticks), got " + cli::quote(text));
+    return cli::UsageError("--" + option + ": expected EVERY:FOR with FOR <= EVERY (ticks), got " + cli::quote(text));
   };
   const auto colon = text.find(':');
   if (colon == std::string::npos) throw refuse();
@@ -141,6 +149,7 @@ int serve_command(int argc, const char* const* argv) {
       .option("ticks", "N", "stop after N ticks (0: when the episode ends)", "0")
       .option("log", "FILE", "every frame sent and received, in candump's log format")
       .option("policy-silence", "EVERY:FOR", "fault injection: no PolicyCommand on the last FOR ticks of every EVERY", "0:0")
+      .option("camera-freeze", "EVERY:FOR", "fault injection, real time: no camera frame on the last FOR ticks of every EVERY", "0:0")
       .flag("json", "print the outcome as JSON");
   if (!args.parse(argc, argv, 2)) return 0;
   if (!args.given("can")) throw cli::UsageError("--can: required (the CAN interface, e.g. vcan0)");
@@ -158,7 +167,10 @@ int serve_command(int argc, const char* const* argv) {
   const auto replication = static_cast<std::uint32_t>(args.get_int("replication", 0, 1'000'000));
   const auto seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 0x7FFF'FFFF'FFFF'FFFF));
   const sim::Scenario scenario = sim::load_scenario(scenario_path(args.get("scenario")));
-  const auto [silence_every, silence_for] = parse_policy_silence(args.get("policy-silence"));
+  const Every silence = parse_every("policy-silence", args.get("policy-silence"));
+  const Every freeze = parse_every("camera-freeze", args.get("camera-freeze"));
+  // In lockstep erm-ecu ticks on each new frame: a missing one would stop both, not test erm.
+  if (freeze.every > 0 && !realtime) throw cli::UsageError("--camera-freeze: needs --realtime (in lockstep erm-ecu ticks on each frame)");
 
   // Start-up, everything allocated here, nothing per tick: the bus, the world, and the camera
   // channel last -- erm-ecu starts ticking when it appears, so the vehicle must be ready then.
@@ -179,7 +191,7 @@ int serve_command(int argc, const char* const* argv) {
   auto plant = std::make_unique<sim::VehiclePlant>(*world, bus, sim::manual_trigger(*test) ? scenario.manual_trigger_distance_m : -1.0);
   plant->set_lockstep(!realtime);
   auto camera = cli::value_or_throw(drivers::ShmFrameWriter::create(camera_name.substr(4)));
-  Vehicle vehicle{*plant, *camera, clock, 0, silence_every, silence_for};
+  Vehicle vehicle{*plant, *camera, clock, 0, silence, freeze};
   for (const int signal : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal, on_serve_signal);
   if (realtime) {
     executive::FixedRateLoop loop(posix_clock, hal::kTickPeriod);
