@@ -5,7 +5,7 @@
 JOBS ?= 2
 CMAKE_FLAGS ?= -DERM_WERROR=ON
 
-.PHONY: all deps deps-test release asan aarch64 ecu test test-release test-asan test-aarch64 hil fuzz demo fresh clean help
+.PHONY: all deps deps-test release asan aarch64 ecu test test-release test-asan test-aarch64 hil hil-volume fuzz demo fresh clean help
 
 all: release
 
@@ -14,6 +14,7 @@ help:
 	@echo "make test   - build release, sanitizer and aarch64 trees and run the whole suite"
 	@echo "make ecu    - the aarch64 erm-ecu with its manifest and footprint report (build/ecu/report.md)"
 	@echo "make hil    - the vcan tests alone (label hil): in the qemu VM, or natively with HIL_NATIVE=1 (vcan0)"
+	@echo "make hil-volume - the silence case at volume (1,000 silences, 200 kills) and a 12,000-tick soak with random faults, in the VM (about 90 min)"
 	@echo "make fuzz   - every libFuzzer target to 10^6 executions (at most 10 min each), corpus kept in build/fuzz-long"
 	@echo "make fresh CMD='make demo' - CMD in a fresh clone inside a fresh Debian 12 root (as CI does)"
 	@echo "make release | asan | aarch64 | clean"
@@ -63,6 +64,11 @@ test: deps-test
 hil: release
 	@toolchain/install-deps.sh hil
 	@$(if $(HIL_NATIVE),ERM_VCAN_IFACE=vcan0 )ctest --preset release -L hil
+
+# Faults at volume (toolchain/hil/volume.sh): too long for make test; docs/report/hil.md quotes it.
+hil-volume: release
+	@toolchain/install-deps.sh hil
+	@toolchain/hil/volume.sh build/release
 
 # Every parser's libFuzzer target (tests/fuzz/run_all.sh) to a million executions, at most ten
 # minutes each; what they find is kept in build/fuzz-long (make test fuzzes each for 10 s).

@@ -3,26 +3,30 @@
 # ERM_VCAN_IFACE names a vcan, else in the HIL VM). From the bus as recorded:
 #   lockstep (simulation time, exact): the policy ECU falls silent while erm monitors; erm's
 #     command is the failsafe's -- full brake, wheels straight -- within 150 ms (3 periods) of the
-#     last policy command, in 100 % of at least 100 repetitions; when the policy returns, erm
+#     last policy command, in 100 % of at least MIN_REPETITIONS; when the policy returns, erm
 #     monitors again within failsafe.recovery_ticks (10) ticks (the documented rule);
 #   killed (real time): the simulator -- policy ECU, camera writer, vehicle -- dies by SIGKILL
 #     while erm monitors: erm reaches the failsafe's command each time and ends cleanly; a writer
 #     killed mid-frame leaves no torn frame to use (the reader's seqlock and CRC; the unit test
 #     kills one at a known point). The delays in milliseconds are reported, not asserted (a VM
 #     under TCG ends some ticks late).
-# usage: silence.sh BIN_DIR REPO [RUNS] [KILLS]
+# usage: silence.sh BIN_DIR REPO [RUNS] [KILLS] [MIN_REPETITIONS]   (4 20 100 in make test; make
+# hil-volume: 40 200 1000)
 set -u
 bin="$1"
 repo="$2"
 runs="${3:-4}"
 kills="${4:-20}"
+minimum="${5:-100}"
 source "$repo/tests/cli/checks.sh"
 source "$repo/tests/hil/hil_lib.sh"
 cd "$repo" || exit 1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 ule=$(ule_at C)  # scenario 4's place
-HIL_VM_TIMEOUT=2400 run_on_vcan silence silence_run.sh "$bin" "$work/out" "$ule" "$runs" "$kills"
+# The VM's bound: 40 min as the suite runs it (4 runs, 20 kills), more for make hil-volume's counts.
+timeout=$((300 + 120 * runs + 20 * kills))
+HIL_VM_TIMEOUT=$((timeout > 2400 ? timeout : 2400)) run_on_vcan silence silence_run.sh "$bin" "$work/out" "$ule" "$runs" "$kills"
 out="$work/out"
 for s in $(seq "$runs"); do
   check "lockstep run $s: serve and erm-ecu exit 0" test "$(cat "$out/silence${s}_serve.status" "$out/silence$s.status" 2>/dev/null | tr -d '\n')" = 00
@@ -72,11 +76,14 @@ for i in kills:
         delays.append((s - t0) * 1000)
 q = sorted(delays) or [0]
 spread = ",".join(f"{ms}ms:{n}" for ms, n in sorted(lockstep_ms.items()))
-print(counted, passed, recovered, len(kills), len(delays), f"{statistics.median(q):.1f}", f"{q[min(len(q) - 1, int(0.99 * len(q)))]:.1f}", f"{q[-1]:.1f}", spread or "none")
+bins = {}  # the kills' delays in 10 ms bins
+for d in delays: bins[int(d // 10) * 10] = bins.get(int(d // 10) * 10, 0) + 1
+kill_spread = ",".join(f"{b}-{b + 10}ms:{n}" for b, n in sorted(bins.items()))
+print(counted, passed, recovered, len(kills), len(delays), f"{statistics.median(q):.1f}", f"{q[min(len(q) - 1, int(0.99 * len(q)))]:.1f}", f"{q[-1]:.1f}", spread or "none", kill_spread or "none")
 PY
 )
-read -r counted passed recovered kill_seen kill_safe median p99 worst spread <<<"$result"
-check "lockstep: at least 100 repetitions while monitoring ($counted)" test "${counted:-0}" -ge 100
+read -r counted passed recovered kill_seen kill_safe median p99 worst spread kill_spread <<<"$result"
+check "lockstep: at least $minimum repetitions while monitoring ($counted)" test "${counted:-0}" -ge "$minimum"
 check "lockstep: the failsafe's command within 150 ms, every time ($passed of $counted)" test "$passed" = "$counted"
 check "lockstep: monitoring again within 10 ticks of the policy's return ($recovered of $counted)" test "$recovered" = "$counted"
 check "killed: $kills kills made" test "$(cat "$out/killed" 2>/dev/null)" = "$kills"
@@ -85,7 +92,7 @@ check "killed: the failsafe's command each time ($kill_safe of $kills)" test "$k
 check "killed: erm-ecu ends cleanly" test "$(cat "$out/kill.status" 2>/dev/null)" = 0
 echo "lockstep: $counted repetitions while monitoring, $passed in the failsafe within 150 ms (delay: repetitions $spread)," \
   "$recovered monitoring again within 10 ticks"
-echo "killed (real time): last policy command to the failsafe's command: median $median ms, p99 $p99 ms, max $worst ms;" \
+echo "killed (real time): last policy command to the failsafe's command: median $median ms, p99 $p99 ms, max $worst ms (delay: kills $kill_spread);" \
   "camera faults $(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["camera_faults"])' "$out/kill.json" 2>/dev/null)"
 [ -n "${ERM_HIL_KEEP:-}" ] && cp -r "$out" "$ERM_HIL_KEEP"
 finish
