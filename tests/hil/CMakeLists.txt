@@ -9,3 +9,5 @@ add_test(NAME hil_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults.sh $<TARGET_
 set_tests_properties(hil_faults PROPERTIES LABELS "hil" SKIP_RETURN_CODE 77 RESOURCE_LOCK hil_vm)
 add_test(NAME hil_silence COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/silence.sh $<TARGET_FILE_DIR:erm-ecu> ${PROJECT_SOURCE_DIR})
 set_tests_properties(hil_silence PROPERTIES LABELS "hil" SKIP_RETURN_CODE 77 RESOURCE_LOCK hil_vm TIMEOUT 2700)
+add_test(NAME hil_robustness COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/robustness.sh $<TARGET_FILE_DIR:erm-ecu> ${PROJECT_SOURCE_DIR})
+set_tests_properties(hil_robustness PROPERTIES LABELS "hil" SKIP_RETURN_CODE 77 RESOURCE_LOCK hil_vm)
