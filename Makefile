@@ -5,7 +5,7 @@
 JOBS ?= 2
 CMAKE_FLAGS ?= -DERM_WERROR=ON
 
-.PHONY: all deps deps-test release asan aarch64 ecu test test-release test-asan test-aarch64 hil hil-volume fuzz demo fresh clean help
+.PHONY: all deps deps-test release asan aarch64 ecu test test-release test-asan test-aarch64 hil hil-volume fuzz reports demo fresh clean help
 
 all: release
 
@@ -16,6 +16,7 @@ help:
 	@echo "make hil    - the vcan tests alone (label hil): in the qemu VM, or natively with HIL_NATIVE=1 (vcan0)"
 	@echo "make hil-volume - the silence case at volume (1,000 silences, 200 kills) and a 12,000-tick soak with random faults, in the VM (about 90 min)"
 	@echo "make fuzz   - every libFuzzer target to 10^6 executions (at most 10 min each), corpus kept in build/fuzz-long"
+	@echo "make reports - the detector study (docs/report/detector.md, the thresholds) then the campaign (docs/report/campaign.md): about 45 min"
 	@echo "make fresh CMD='make demo' - CMD in a fresh clone inside a fresh Debian 12 root (as CI does)"
 	@echo "make release | asan | aarch64 | clean"
 
@@ -74,6 +75,12 @@ hil-volume: release
 # minutes each; what they find is kept in build/fuzz-long (make test fuzzes each for 10 s).
 fuzz: deps-test
 	@tests/fuzz/run_all.sh . build/fuzz-long 600 --runs 1000000
+
+# The reports, in order: the detector study calibrates the product's ULe (the thresholds file) that
+# the campaign's product column then runs with.
+reports: release
+	@toolchain/detector-report.sh build/release/bin
+	@toolchain/campaign-report.sh build/release/bin
 
 demo: release
 	@toolchain/demo.sh build/release/bin
