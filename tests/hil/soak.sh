@@ -9,7 +9,8 @@
 #     failsafe's command within 4 of erm's commands after the last policy command or frame;
 #     ErmStatus names the camera for a freeze;
 #   - no actuator frame while bus-off, the failsafe's command first after the restart;
-#   - every bad frame counted by its kind; every episode of 2 s or more monitored again;
+#   - every bad frame counted by its kind (those on the bus while erm-ecu ran); every episode
+#     monitored again (40 of erm's ticks or more beside the vehicle);
 #   - erm-ecu (memory locked, as on a vehicle) ends cleanly after its ticks, every serve not
 #     killed exits 0, and its resident set stays flat: at the last episode as at the middle one
 #     (a page more at most).
@@ -101,6 +102,13 @@ for k, ((m, _), end) in enumerate(zip(markers, bounds[1:]), 1):  # the k-th mark
     live = [d for i, t, d in commands if m < i < end and span and span[0] <= t <= span[-1]]  # erm beside the vehicle
     if len(live) >= 40 and not any(state(d) == 0 for d in live):
         problems.append(f"episode {k} ({kind}): never monitored in {len(live)} ticks beside the vehicle")
+# The injected bad frames (soak_run.sh's), as the bus carried them: those before erm-ecu's last
+# tick read the bus count, those after its end do not (the last tick's reads end before its send).
+bad_crc = {"9999008000000000", "9999008000000AFF", "99990080000001FF"}
+def injected(before):
+    crc = sum(1 for t, c, d in frames if c == "110" and d in bad_crc and t < before)
+    return crc, sum(1 for t, c, d in frames if c == "110" and len(d) == 14 and t < before)
+(crc_lo, short_lo), (crc_hi, short_hi) = injected(commands[-2][1]), injected(commands[-1][1])
 rss = [int(l.split()[1]) for l in open(f"{out}/rss.txt") if len(l.split()) == 2]
 summary = json.load(open(f"{out}/soak.json"))
 q = lambda xs, p: sorted(xs)[min(len(xs) - 1, int(p * len(xs)))] if xs else 0
@@ -121,6 +129,9 @@ print(json.dumps({
                "max": max(rss, default=0)},
     "ecu_ticks": summary.get("ticks"), "deadline_misses": summary.get("deadline_misses"),
     "crc": summary.get("rejected_by_reason", {}).get("crc_mismatch"), "short": summary.get("rejected_by_reason", {}).get("wrong_length"),
+    "crc_on_bus": f"{crc_lo}-{crc_hi}", "short_on_bus": f"{short_lo}-{short_hi}",
+    "counts_match": crc_lo <= summary.get("rejected_by_reason", {}).get("crc_mismatch", -1) <= crc_hi
+                    and short_lo <= summary.get("rejected_by_reason", {}).get("wrong_length", -1) <= short_hi,
 }))
 PY
 )
@@ -138,8 +149,8 @@ check "every fault answered within its bound: $(field problems)" test "$(field p
 check "a silence at least at each episode's end ($(field silences) in $(field episodes) episodes)" test "$(field silences)" -ge $(($(field episodes) - 1))
 check "freezes seen ($(field freezes))" test "$(field freezes)" -ge 1
 check "bus-offs seen ($(field busoffs))" test "$(field busoffs)" -ge 1
-check "bad CRCs counted as sent ($(field crc) of $(cat "$out/sent_crc"))" test "$(field crc)" = "$(cat "$out/sent_crc")"
-check "short frames counted as sent ($(field short) of $(cat "$out/sent_short"))" test "$(field short)" = "$(cat "$out/sent_short")"
+check "bad frames counted as the bus carried them while erm ran: CRC $(field crc) of $(field crc_on_bus), short $(field short) of $(field short_on_bus) ($(cat "$out/sent_crc") and $(cat "$out/sent_short") sent)" \
+  test "$(field counts_match)" = True
 rss_half=$(field rss_kb.half) rss_last=$(field rss_kb.last)
 check "resident set flat: ${rss_last} kB at the last episode, ${rss_half} kB at the middle one (a page more at most)" \
   test "$rss_last" -le $((rss_half + 4))

@@ -20,7 +20,7 @@ run() {  # run NAME SCRIPT ARGS...: one case, its output kept and summarised
   ERM_HIL_KEEP="$out/$name" "tests/hil/$script" "$build/bin" . "$@" >"$out/$name.log" 2>&1 || status=1
   {
     echo "## $name ($((SECONDS - start)) s): $(tail -n 1 "$out/$name.log")"
-    grep -E '^(lockstep|killed|soak):|^FAIL' "$out/$name.log"
+    grep -E '^(lockstep|killed|soak)\b|^FAIL' "$out/$name.log"
   } | tee -a "$out/summary.txt"
 }
 echo "# hil-volume at $(git rev-parse --short HEAD), $(date -u +%Y-%m-%d), $(nproc) cores" >"$out/summary.txt"
