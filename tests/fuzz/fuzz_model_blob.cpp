@@ -14,7 +14,7 @@
 //              the areas below, offset mod its length the byte, which is XOR-ed. The areas make
 //              the small, meaningful fields as likely to be hit as the 4.3 M weights.
 // Seeds for each mode are in corpus_model_blob/, named for what they reach (raw_* header and
-// descriptor cases; patched_* one per check, "resealed" = CRC recomputed); run_fuzz.sh runs it.
+// descriptor cases; patched_* one per check, "resealed" = CRC recomputed); run_all.sh runs it (target model_blob).
 
 #include <algorithm>
 #include <cstddef>

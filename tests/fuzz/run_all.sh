@@ -116,7 +116,7 @@ common=(-std=c++20 -g "${sanitize[@]}" "${warn[@]}" -I"$repo")
 instrumented=(-O1 -fsanitize=fuzzer-no-link)
 # The CRC-32 is the hot loop over 4.3 MB per .ermq run and 12 KB per camera slot or dataset
 # record: optimised, still under ASan, without coverage instrumentation (no branches worth
-# exploring), as run_fuzz.sh has always built it.
+# exploring), as the .ermq target was always built.
 plain_o2=(-O2)
 
 mkdir -p "$out/obj/src" "$out/obj/fuzz"
